@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from .aero.source import AeroSource
 from .config import Model
 from .errors import ModelError
+from .structure.coupling import DiskCoupling
 from .structure.blade import SECTION_DOF_INDEX, SECTION_SYMBOL, BladeStructure, section_blade
 from .transforms import block_diag_stack, interblade_phases
 
@@ -73,6 +74,7 @@ class Rotor:
     mode_mistuning: NDArray[np.float64] | None = None
     southwell: NDArray[np.float64] | None = None  # S_p per coordinate (structure.speed)
     rotor_speed: float = 0.0  # rpm
+    coupling: DiskCoupling | None = None  # tuned disk/shroud coupling (structure.coupling)
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -136,6 +138,13 @@ class Rotor:
         if not (np.isfinite(rpm) and rpm >= 0):
             raise ModelError(f"rotor speed must be a finite number >= 0 rpm, got {rpm!r}")
         return dataclasses.replace(self, rotor_speed=float(rpm))
+
+    def with_coupling(self, coupling: DiskCoupling | None) -> "Rotor":
+        """A copy with another tuned structural coupling (None: uncoupled blades)."""
+        if coupling is not None and (coupling.n_blades, coupling.n_dof) != (self.n_blades, self.n_dof):
+            raise ModelError(f"the coupling is for {coupling.n_blades} blades of {coupling.n_dof} coordinates, "
+                             f"the rotor has {self.n_blades} blades of {self.n_dof}", key="coupling")
+        return dataclasses.replace(self, coupling=coupling)
 
     def with_flow(self, velocity: float | None = None, density: float | None = None) -> "Rotor":
         """A copy at another flow velocity and/or density (blade mass kept)."""
@@ -264,13 +273,34 @@ class Rotor:
             k = k * (1.0 + 1j * self.damping)[None, :, None]
         return k
 
+    @property
+    def is_coupled(self) -> bool:
+        """True when the blades are coupled structurally (disk, shroud)."""
+        return self.coupling is not None
+
+    def coupling_blocks(self, hysteretic: bool = True) -> tuple[NDArray, NDArray]:
+        """(ΔM̂(β_n), ΔK̂(β_n)) of the structural coupling, (N, d, d) each, zeros when uncoupled
+        (travelling-wave coordinates, :mod:`cascade_sim.structure.coupling`)."""
+        if self.coupling is None:
+            z = np.zeros((self.n_blades, self.n_dof, self.n_dof), dtype=complex)
+            return z, z.copy()
+        return self.coupling.blocks(hysteretic)
+
     def mass_matrix(self) -> NDArray[np.float64]:
-        """M̂ of the whole rotor (N·d × N·d), blade-major, eq.9/63."""
-        return block_diag_stack(self.mass_blocks())
+        """M̂ of the whole rotor (N·d × N·d), blade-major, eq.9/63: the blades' blocks plus
+        the coupling's block-circulant ΔM."""
+        m = block_diag_stack(self.mass_blocks())
+        if self.coupling is not None:
+            m = m + self.coupling.blade_matrices(hysteretic=False)[0]
+        return m
 
     def stiffness_matrix(self, hysteretic: bool = True) -> NDArray:
-        """K̂ of the whole rotor, with (1+jg) when ``hysteretic``."""
-        return block_diag_stack(self.stiffness_blocks(hysteretic))
+        """K̂ of the whole rotor, with (1+jg) when ``hysteretic``: the blades' blocks plus the
+        coupling's block-circulant ΔK (with its own loss factor)."""
+        k = block_diag_stack(self.stiffness_blocks(hysteretic))
+        if self.coupling is not None:
+            k = k + self.coupling.blade_matrices(hysteretic)[1]
+        return k
 
     def blade_frequencies(self) -> NDArray[np.float64]:
         """In-vacuum natural frequencies of every blade (N, d), nondimensional (Ω = ω/ω_R)."""

@@ -12,9 +12,10 @@ import math
 import numpy as np
 
 from .beam import BeamStations, beam_modes, strip_widths
+from .coupling import DiskCoupling
 from .blade import BladeStructure, Stations, general_blade, modal_blade, section_blade
 
-__all__ = ["BladeStructure", "Stations", "BeamStations", "beam_modes", "blade_from_model",
+__all__ = ["DiskCoupling", "BladeStructure", "Stations", "BeamStations", "beam_modes", "blade_from_model",
            "section_blade", "modal_blade", "general_blade", "strip_widths"]
 
 
