@@ -1,7 +1,8 @@
 """Model files: TOML (SI units) → validated :class:`Model`.
 
 A model file has the tables ``[rotor]``, ``[blade]``, ``[flow]``, ``[aero]`` and,
-optionally, ``[mistuning]`` and ``[analysis]``; see ``models/*.toml`` and the
+optionally, ``[mistuning]``, ``[speed]``, ``[stations]``, ``[coupling]`` or ``[structure]``
+(the structural coupling of the blades, :func:`cascade_sim.config_blade.parse_coupling`); see ``models/*.toml`` and the
 README for every key.  Unknown keys, wrong types, missing keys, non-positive
 masses or frequencies, NaN or inf, mistuning arrays of the wrong length: a
 :class:`~cascade_sim.errors.ModelError` that names the file, the key, the
@@ -104,6 +105,7 @@ class Model:
     aero: Aero
     mode_mistuning: np.ndarray | None = None  # δ_ip (N, P) per blade and mode, or None
     speed: dict | None = None  # [speed]: Southwell coefficients and the operating line
+    coupling: dict | None = None  # [coupling] springs or [structure] cyclic_modes (config_blade.parse_coupling)
 
     @property
     def mass_ratio(self) -> float:
@@ -145,6 +147,8 @@ _SCHEMA: dict[str, dict[str, Any]] = {
     },
     "stations": {},  # validated by cascade_sim.config_blade
     "speed": {},  # validated by cascade_sim.config_blade (rotor speed, operating line)
+    "coupling": {},  # validated by cascade_sim.config_blade (disk/shroud neighbour springs)
+    "structure": {},  # validated by cascade_sim.config_blade (cyclic-symmetry modes)
     "mistuning": {"mass": list, "stiffness": list, "pattern": str, "amplitude": float, "applies_to": str,
                   "mode_stiffness": list, "mode_frequency": list},
     "flow": {"density": float, "velocity": float},
@@ -290,9 +294,12 @@ def model_from_dict(data: dict, file: str = "<dict>", base_dir: Path | None = No
         eps, dlt = _mistuning(mist, n, file)
         from .config_blade import parse_speed
 
+        from .config_blade import parse_coupling
+
         return Model(name=name, file=file, blades=n, blade=blade, mass_mistuning=eps, stiffness_mistuning=dlt,
                      flow=flow, aero=_aero(aero_t, file, base_dir),
-                     mode_mistuning=parse_mode_mistuning(mist, n, file), speed=parse_speed(data, file))
+                     mode_mistuning=parse_mode_mistuning(mist, n, file), speed=parse_speed(data, file),
+                     coupling=parse_coupling(data, n, len(blade.dofs), file, base_dir))
 
     dofs = tuple(blade_t["dofs"])
     if dofs not in DOF_CHOICES:
@@ -349,11 +356,11 @@ def model_from_dict(data: dict, file: str = "<dict>", base_dir: Path | None = No
 
     eps, dlt = _mistuning(mist, n, file)
     aero = _aero(aero_t, file, base_dir)
-    from .config_blade import parse_mode_mistuning, parse_speed
+    from .config_blade import parse_coupling, parse_mode_mistuning, parse_speed
 
     model = Model(name=name, file=file, blades=n, blade=blade, mass_mistuning=eps,
                   stiffness_mistuning=dlt, flow=flow, aero=aero, mode_mistuning=parse_mode_mistuning(mist, n, file),
-                  speed=parse_speed(data, file))
+                  speed=parse_speed(data, file), coupling=parse_coupling(data, n, len(dofs), file, base_dir))
     limits.check_velocity(flow.velocity, model, "", file, "flow.velocity")
     return model
 

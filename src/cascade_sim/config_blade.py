@@ -263,3 +263,101 @@ def parse_speed(data: dict, file: str) -> dict | None:
     elif "density" in t:
         raise _fail("only used with an operating line (rpm, velocity)", file, "speed.density")
     return out
+
+
+_COUPLING_KEYS = ("model", "stiffness", "mass", "loss_factor")
+_STRUCTURE_KEYS = ("model", "file", "loss_factor")
+
+
+def parse_coupling(data: dict, n_blades: int, n_dof: int, file: str, base_dir: Path | None) -> dict | None:
+    """``[coupling]`` (neighbour springs) or ``[structure]`` (cyclic-symmetry modes), SI::
+
+        [coupling]
+        model = "springs"        # springs between blade i and i+1 (disk, shroud), cyclic
+        stiffness = [k1, k2]     # one value per blade coordinate (a diagonal k_c) or a P×P
+                                 #   symmetric positive semi-definite matrix; SI: N/m for a
+                                 #   section's h and N·m/rad for its α (per unit span, like the
+                                 #   section's mass), a modal blade's generalised stiffness per
+                                 #   unit modal amplitude (the units of its modal K)
+        mass = [m1, m2]          # optional, the same form (kg/m, kg·m²/m, modal mass)
+        loss_factor = 0.0        # hysteretic loss factor g_c of the springs
+
+        [structure]
+        model = "cyclic_modes"   # the assembly's modes per nodal diameter (cascade_sim.structure.cyclic)
+        file = "disk_modes.csv"
+        loss_factor = 0.0        # g_c of the coupling part ΔK of the assembly stiffness
+
+    Returns None when neither table is given, else a dict: ``model``, ``loss_factor`` and
+    ``stiffness``/``mass`` (P×P SI arrays, mass None) for springs, ``modes`` (a
+    :class:`~cascade_sim.structure.cyclic.CyclicModes`) and ``file`` for cyclic modes.
+    The nondimensional :class:`~cascade_sim.structure.coupling.DiskCoupling` is built
+    with the blade's scales by :func:`cascade_sim.structure.coupling.coupling_from_spec`.
+    """
+    have = [t for t in ("coupling", "structure") if t in data]
+    if not have:
+        return None
+    if len(have) == 2:
+        raise _fail("give either [coupling] (springs) or [structure] (cyclic modes, which already hold "
+                    "the coupling), not both", file, "structure")
+    table = have[0]
+    t = data[table]
+    if not isinstance(t, dict):
+        raise _fail(f"must be a table, got {t!r}", file, table)
+    allowed = _COUPLING_KEYS if table == "coupling" else _STRUCTURE_KEYS
+    for key in t:
+        if key not in allowed:
+            raise _fail(f"unknown key (expected one of: {', '.join(allowed)})", file, f"{table}.{key}")
+    want = "springs" if table == "coupling" else "cyclic_modes"
+    model = t.get("model")
+    if model != want:
+        raise _fail(f"value {model!r} is not {want!r} (the only [{table}] model)", file, f"{table}.model")
+    g = t.get("loss_factor", 0.0)
+    if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g) or not 0 <= g < 1:
+        raise _fail(f"value {g!r} must be a number in [0, 1) (a hysteretic loss factor)", file,
+                    f"{table}.loss_factor")
+    if n_blades < 2:
+        raise _fail(f"structural coupling between blades needs [rotor] blades >= 2, got {n_blades}", file, table)
+    if table == "structure":
+        if "file" not in t or not isinstance(t["file"], str):
+            raise _fail("missing key (the cyclic-symmetry modes file, a string)", file, "structure.file")
+        path = input_file(t["file"], base_dir, file, "structure.file")
+        from .structure.cyclic import read_cyclic_modes
+
+        return {"model": want, "file": path, "loss_factor": float(g),
+                "modes": read_cyclic_modes(path, n_blades, n_dof)}
+    if "stiffness" not in t:
+        raise _fail("missing key (the spring stiffness, one value per blade coordinate or a P×P matrix)", file,
+                    "coupling.stiffness")
+    out = {"model": want, "loss_factor": float(g), "mass": None}
+    for key in ("stiffness", "mass"):
+        if key in t:
+            out[key] = _spring_matrix(t[key], n_dof, file, f"coupling.{key}")
+    return out
+
+
+def _spring_matrix(v: Any, n_dof: int, file: str, key: str) -> np.ndarray:
+    """P values (a diagonal) or P lists of P values: symmetric, positive semi-definite, SI."""
+    def num(x):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise _fail(f"value {x!r} is not a finite number", file, key)
+        return float(x)
+
+    expect = f"{n_dof} values (one per blade coordinate) or {n_dof} lists of {n_dof} (a P×P matrix)"
+    if not isinstance(v, list) or len(v) != n_dof:
+        raise _fail(f"value {v!r}: expected {expect}", file, key)
+    if all(isinstance(r, list) for r in v):
+        if any(len(r) != n_dof for r in v):
+            raise _fail(f"value {v!r}: expected {expect}", file, key)
+        a = np.array([[num(x) for x in r] for r in v])
+    elif not any(isinstance(r, list) for r in v):
+        a = np.diag([num(x) for x in v])
+    else:
+        raise _fail(f"value {v!r}: expected {expect}", file, key)
+    scale = max(1e-300, float(np.abs(a).max()))
+    if not np.allclose(a, a.T, rtol=1e-12, atol=1e-14 * scale):
+        raise _fail(f"value {v!r}: the matrix must be symmetric (springs between the same coordinates of "
+                    "neighbouring blades store energy ½ Δqᵀ k Δq)", file, key)
+    if np.linalg.eigvalsh(0.5 * (a + a.T)).min() < -1e-12 * scale:
+        raise _fail(f"value {v!r} must be positive semi-definite (a spring or a mass stores no negative "
+                    "energy)", file, key)
+    return 0.5 * (a + a.T)

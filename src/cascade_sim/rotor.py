@@ -93,6 +93,18 @@ class Rotor:
                                  f"blade coordinate {list(rotor.dofs)})", file=model.file, key="speed.southwell")
             S = np.broadcast_to(np.asarray(spd["southwell"], dtype=float), (rotor.n_dof,)).copy()
             rotor = dataclasses.replace(rotor, southwell=S)
+        spec = getattr(model, "coupling", None)
+        if spec is not None:
+            from .structure.coupling import coupling_from_spec
+
+            table = "coupling" if spec["model"] == "springs" else "structure"
+            try:
+                rotor = rotor.with_coupling(coupling_from_spec(spec, rotor.blade, rotor.n_blades))
+            except ModelError as exc:
+                if exc.file is not None:
+                    raise
+                msg = str(exc).removeprefix(f"[{exc.key}] ") if exc.key else str(exc)
+                raise ModelError(msg, file=str(spec.get("file", model.file)), key=exc.key or table) from None
         mm = getattr(model, "mode_mistuning", None)
         if mm is None:
             return rotor

@@ -27,6 +27,19 @@ stiffness k_c between the two blades' coordinates) give, from the strain energy
 
 so a one-coordinate blade of mass m, frequency ω_b, on a spring ring has
 ω²(β) = ω_b² + 2 k_c (1 − cos β)/m.
+
+Model files give the springs in SI (``[coupling]``, :func:`cascade_sim.config_blade.parse_coupling`)
+in the blade's SI coordinates q_SI = s ∘ q (``BladeStructure.si_scale`` s: the section's
+h = b·(h/b), α; a modal blade's amplitudes, s = 1).  The blade's matrices are
+M_SI = m_R b_R² L_R S⁻¹M̂S⁻¹ and K_SI = m_R b_R² L_R ω_R² S⁻¹K̂S⁻¹ with S = diag(s)
+(blade.py; the section: L_R = 1, per unit span), so the same scaling makes the
+springs nondimensional (:func:`nondimensional`)::
+
+    k̂_c = S k_c,SI S / (m_R b_R² L_R ω_R²),    m̂_c = S m_c,SI S / (m_R b_R² L_R)          (2)
+
+A torsion spring k_α (N·m/rad per span) between neighbouring sections of inertia I_α = m r_α² b²
+then gives k̂ = k_α/(m b² ω_R²) against K̂_αα = r_α² ω_α²/ω_R², i.e.
+ω²(β) = ω_α² + 2 k_α (1 − cos β)/I_α.
 """
 
 from __future__ import annotations
@@ -137,6 +150,40 @@ class DiskCoupling:
         if hysteretic and self.loss_factor:
             kb = kb * (1.0 + 1j * self.loss_factor)
         return mb, kb
+
+
+def nondimensional(blade, matrix_si: ArrayLike, kind: str) -> NDArray[np.float64]:
+    """A P×P SI matrix in the blade's SI coordinates made nondimensional like the blade's, eq.(2).
+
+    Parameters
+    ----------
+    blade : BladeStructure
+        Gives s (``si_scale``), m_R, b_R, L_R and ω_R.
+    matrix_si : array_like (P, P)
+    kind : {"stiffness", "mass"}
+    """
+    s = np.asarray(blade.si_scale, dtype=float)
+    unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+    if kind == "stiffness":
+        unit = unit * blade.omega_ref**2
+    elif kind != "mass":
+        raise ValueError(f"kind must be 'stiffness' or 'mass', got {kind!r}")
+    return s[:, None] * np.asarray(matrix_si, dtype=float) * s[None, :] / unit
+
+
+def coupling_from_spec(spec: dict, blade, n_blades: int) -> "DiskCoupling":
+    """The :class:`DiskCoupling` of a parsed ``[coupling]``/``[structure]`` table
+    (:func:`cascade_sim.config_blade.parse_coupling`) for ``blade``: SI springs made
+    nondimensional by eq.(2), or cyclic-symmetry modes (:mod:`.cyclic`)."""
+    if spec["model"] == "springs":
+        kc = nondimensional(blade, spec["stiffness"], "stiffness")
+        mc = None if spec.get("mass") is None else nondimensional(blade, spec["mass"], "mass")
+        return DiskCoupling.springs(n_blades, kc, mc, loss_factor=spec["loss_factor"])
+    if spec["model"] == "cyclic_modes":
+        from .cyclic import cyclic_coupling
+
+        return cyclic_coupling(spec["modes"], blade, loss_factor=spec["loss_factor"])
+    raise ModelError(f"unknown coupling model {spec['model']!r}", key="coupling.model")
 
 
 def _square(x: ArrayLike, name: str) -> NDArray[np.float64]:

@@ -1,0 +1,242 @@
+"""Cyclic-symmetry modal data (``[structure] model = "cyclic_modes"``): the assembly's modes per nodal diameter.
+
+A cyclic-symmetry FE analysis of one sector (blade + its share of disk and shroud)
+gives, for every nodal diameter n = 0 … ⌊N/2⌋, the sector's modes.  What the rotor
+needs of each mode is its **blade part** in the blade's P coordinates (the section's
+(h, α), a beam or FE blade's modal amplitudes η_p — project an FE mode onto the
+blade-alone modes first) on the reference blade, blade 0.  In the travelling-wave
+convention of DESIGN.md (blade i moves as q̄ e^{j(ωt + iβ_n)}, β_n = 2πn/N) an
+ND-n mode is q̄ = c + j s with the real **standing pair**::
+
+    cosine mode: blade i moves as Re(q̄ e^{jiβ_n}) = c cos iβ_n − s sin iβ_n,
+    sine mode:   blade i moves as Im(q̄ e^{jiβ_n}) = c sin iβ_n + s cos iβ_n,
+
+so c and s are blade 0's displacement in the cosine and in the sine mode of the pair
+(what an FE code exports as the base-sector results of the pair, or the real and
+imaginary parts of the complex cyclic solution).  For n = 0 and n = N/2 (N even) the
+mode is a single real standing mode and s = 0.  The mode of ND N − n is the
+conjugate one (the backward wave), so it is not given.
+
+File format (CSV, a header line, ``#`` comments; one row per mode and blade coordinate)::
+
+    nodal_diameter,mode,frequency,coordinate,cos,sin,modal_mass
+    0,1,81.2,1,0.0123,0.0,1.0
+    0,1,81.2,2,0.0004,0.0,1.0
+    ...
+
+- ``nodal_diameter`` n = 0 … ⌊N/2⌋, every one present;
+- ``mode`` 1 … P for each n — **exactly P modes per nodal diameter** (the blade's
+  coordinate count), the completeness the reconstruction below needs;
+- ``frequency`` Hz (> 0), ``modal_mass`` (optional column, default 1) q̄ᴴ M_sector q̄ of
+  the shape as given, repeated on each row of the mode (they must agree).  A full-
+  assembly standing mode of modal mass m_full has per-sector m_full/N for n = 0, N/2
+  and 2 m_full/N for 0 < n < N/2;
+- ``coordinate`` 1 … P, ``cos``, ``sin``: c_p and s_p in the blade's SI coordinates
+  (m and rad for the section, per unit span; the blade's modal amplitudes otherwise,
+  scaled as cascade_sim scales them: modal mass m_R b_R² L_R).
+
+Example: ``models/tables/cyclic_modes_section12.csv`` made by
+``models/tables/make_cyclic_modes.py`` from a lumped spring-coupled ring.
+
+From the modes to the coupling (the general-mode Φ of eq.28-30, per nodal diameter):
+with Φ̂_n the P×P blade part of the mass-normalised modes in nondimensional
+coordinates and Ω_n their frequencies over ω_R, the blade coordinates q̄ = Φ̂_n η and
+the modal equations (Ω_n² − Ω²) η = Φ̂_nᴴ f give, exactly for P modes::
+
+    M_eff(n) = Φ̂_n^{-H} Φ̂_n^{-1},   K_eff(n) = Φ̂_n^{-H} Ω_n² Φ̂_n^{-1},
+    ΔM̂(β_n) = M_eff(n) − M̂_b,        ΔK̂(β_n) = K_eff(n) − K̂_b                   (1)
+
+(M̂_b, K̂_b the nominal blade's), and ΔX(β_{N−n}) = conj ΔX(β_n).  The rotor is then the
+blades plus a :class:`~cascade_sim.structure.coupling.DiskCoupling`: the assembly's
+modes are reproduced exactly, blade-alone mistuning acts on M̂_b, K̂_b, the blade's loss
+factors on K̂_b and ``[structure] loss_factor`` on ΔK.  Checks: the NDs and modes are
+complete, the blade parts of each ND span the P coordinates (Φ̂_n well conditioned:
+they are then orthogonal in M_eff by construction, Φ̂ᴴ M_eff Φ̂ = I), s = 0 at n = 0
+and N/2, every standing pair is real (finite c, s; one frequency and modal mass per
+pair), frequencies positive.  Disk DOFs per sector and shapes given at the stations
+are not supported (project them onto the blade's coordinates first).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import ModelError
+
+COLUMNS = ("nodal_diameter", "mode", "frequency", "coordinate", "cos", "sin")
+MAX_CONDITION = 1e10  # Φ̂_n more singular than this: its modes do not span the blade's coordinates
+
+
+@dataclass(frozen=True)
+class CyclicModes:
+    """The assembly's modes per nodal diameter (module docstring), SI.
+
+    Attributes
+    ----------
+    n_blades : int
+        N.
+    omega : ndarray (⌊N/2⌋+1, P)
+        Natural frequencies, rad/s, of ND n = 0 … ⌊N/2⌋.
+    shapes : ndarray (⌊N/2⌋+1, P, P), complex
+        Column m of ``shapes[n]``: q̄ = c + j s of mode m, blade SI coordinates, mass-
+        normalised per sector (q̄ᴴ M_sector q̄ = 1).
+    """
+
+    n_blades: int
+    omega: NDArray[np.float64]
+    shapes: NDArray[np.complex128]
+
+    def __post_init__(self) -> None:
+        n_nd = self.n_blades // 2 + 1
+        om, ph = np.asarray(self.omega), np.asarray(self.shapes)
+        if om.ndim != 2 or om.shape[0] != n_nd or ph.shape != (n_nd, om.shape[1], om.shape[1]):
+            raise ModelError(f"cyclic modes of {self.n_blades} blades need {n_nd} nodal diameters of P modes with "
+                             f"P×P blade parts, got frequencies {om.shape} and shapes {ph.shape}")
+        if not (np.all(np.isfinite(om)) and np.all(om > 0) and np.all(np.isfinite(ph))):
+            raise ModelError("cyclic modes: frequencies must be finite and > 0, shapes finite")
+
+
+def _fail(path, msg: str) -> ModelError:
+    return ModelError(msg, file=str(path), key="structure.file")
+
+
+def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicModes:
+    """Read and check a cyclic-symmetry modes file (CSV, module docstring) for N blades of P coordinates."""
+    from .modes import read_csv_table
+
+    path = Path(path)
+    try:
+        tab = read_csv_table(path)
+    except (ValueError, OSError) as exc:
+        raise _fail(path, f"not a readable CSV table ({exc})") from None
+    names = tab.dtype.names or ()
+    missing = [c for c in COLUMNS if c not in names]
+    if missing:
+        raise _fail(path, f"missing column(s) {missing} (expected {', '.join(COLUMNS)}[, modal_mass])")
+    extra = [c for c in names if c not in COLUMNS + ("modal_mass",)]
+    if extra:
+        raise _fail(path, f"unknown column(s) {extra} (expected {', '.join(COLUMNS)}[, modal_mass])")
+    cols = {c: np.atleast_1d(np.asarray(tab[c], dtype=float)) for c in names}
+    mm = cols.get("modal_mass", np.ones_like(cols["frequency"]))
+    for c, v in list(cols.items()) + [("modal_mass", mm)]:
+        bad = ~np.isfinite(v)
+        if np.any(bad):
+            raise _fail(path, f"column {c!r}, row {int(np.argmax(bad)) + 1}: not a finite number")
+    for c, hi in (("nodal_diameter", n_blades // 2), ("mode", n_dof), ("coordinate", n_dof)):
+        v = cols[c]
+        bad = (v != np.round(v)) | (v < (0 if c == "nodal_diameter" else 1)) | (v > hi)
+        if np.any(bad):
+            i = int(np.argmax(bad))
+            raise _fail(path, f"column {c!r}, row {i + 1}: value {v[i]!r} is not an integer in "
+                              f"{0 if c == 'nodal_diameter' else 1}..{hi} ({n_blades} blades of {n_dof} coordinates)")
+    if np.any(cols["frequency"] <= 0) or np.any(mm <= 0):
+        raise _fail(path, "frequencies (Hz) and modal masses must be > 0")
+    n_nd = n_blades // 2 + 1
+    idx = (cols["nodal_diameter"].astype(int), cols["mode"].astype(int) - 1, cols["coordinate"].astype(int) - 1)
+    count = np.zeros((n_nd, n_dof, n_dof), int)
+    np.add.at(count, idx, 1)
+    if np.any(count != 1):
+        n, m, p = np.argwhere(count != 1)[0]
+        raise _fail(path, f"nodal diameter {n}, mode {m + 1}, coordinate {p + 1} appears {count[n, m, p]} times; "
+                          f"expected once: every nodal diameter 0..{n_nd - 1} needs exactly P = {n_dof} modes "
+                          f"(the blade's coordinates) with all {n_dof} coordinates (completeness)")
+    shapes = np.zeros((n_nd, n_dof, n_dof), complex)  # [n, coordinate, mode]
+    shapes[idx[0], idx[2], idx[1]] = cols["cos"] + 1j * cols["sin"]
+    freq = np.full((n_nd, n_dof), np.nan)
+    mass = np.full((n_nd, n_dof), np.nan)
+    for name, store, v in (("frequency", freq, cols["frequency"]), ("modal_mass", mass, mm)):
+        store[idx[0], idx[1]] = v
+        back = store[idx[0], idx[1]]
+        if not np.allclose(back, v, rtol=1e-12, atol=0):
+            i = int(np.argmax(~np.isclose(back, v, rtol=1e-12, atol=0)))
+            raise _fail(path, f"row {i + 1}: {name} {v[i]!r} differs from the other rows of nodal diameter "
+                              f"{idx[0][i]}, mode {idx[1][i] + 1} ({back[i]!r}); give one value per mode")
+    for n in {0, n_blades / 2} & set(range(n_nd)):
+        n = int(n)
+        scale = np.abs(shapes[n]).max()
+        if np.abs(shapes[n].imag).max() > 1e-9 * scale:
+            raise _fail(path, f"nodal diameter {n}: a mode has a nonzero 'sin' part; at n = 0 and n = N/2 the "
+                              "modes are single real standing modes (sin = 0)")
+        shapes[n] = shapes[n].real
+    for n in range(n_nd):
+        if np.linalg.cond(shapes[n]) > MAX_CONDITION:
+            raise _fail(path, f"nodal diameter {n}: the blade parts of its {n_dof} modes are linearly dependent "
+                              f"(condition number {np.linalg.cond(shapes[n]):.3g} > {MAX_CONDITION:g}); they must "
+                              "span the blade's coordinates (one mode per coordinate, none repeated)")
+    return CyclicModes(n_blades=int(n_blades), omega=2 * np.pi * freq, shapes=shapes / np.sqrt(mass)[:, None, :])
+
+
+def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
+    """The :class:`~cascade_sim.structure.coupling.DiskCoupling` reproducing the assembly modes, eq.(1).
+
+    Parameters
+    ----------
+    modes : CyclicModes
+    blade : BladeStructure
+        The nominal blade: M̂_b, K̂_b and the scales of blade.py (Φ̂ = S⁻¹ Φ_SI sqrt(m_R b_R² L_R)).
+    loss_factor : float
+        g_c of the coupling stiffness ΔK.
+    """
+    from .coupling import DiskCoupling
+
+    N, P = modes.n_blades, blade.n_dof
+    if modes.shapes.shape[1] != P:
+        raise ModelError(f"the cyclic modes have {modes.shapes.shape[1]} blade coordinates, the blade {P}",
+                         key="structure.file")
+    unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+    phi = modes.shapes / np.asarray(blade.si_scale, float)[None, :, None] * np.sqrt(unit)
+    inv = np.linalg.inv(phi)  # (n_nd, P, P)
+    om2 = (modes.omega / blade.omega_ref) ** 2
+    m_eff = np.conj(np.swapaxes(inv, 1, 2)) @ inv
+    k_eff = np.conj(np.swapaxes(inv, 1, 2)) @ (om2[:, :, None] * inv)
+    full_m = np.empty((N, P, P), complex)
+    full_k = np.empty((N, P, P), complex)
+    for n in range(N):
+        src, conj = (n, False) if n <= N // 2 else (N - n, True)
+        dm = m_eff[src] - blade.mass
+        dk = k_eff[src] - blade.stiffness
+        dm, dk = 0.5 * (dm + dm.conj().T), 0.5 * (dk + dk.conj().T)
+        if 2 * src in (0, N):
+            dm, dk = dm.real.astype(complex), dk.real.astype(complex)
+        full_m[n], full_k[n] = (dm.conj(), dk.conj()) if conj else (dm, dk)
+    return DiskCoupling(stiffness=full_k, mass=full_m, loss_factor=float(loss_factor))
+
+
+def assembly_modes(blade, coupling) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    """The tuned assembly's modes per nodal diameter n = 0 … ⌊N/2⌋ (no damping): frequencies
+    (rad/s, ascending) and blade parts in SI blade coordinates, mass-normalised per sector.
+
+    The generalised Hermitian eigenproblem (K̂_b + ΔK̂(β_n)) q̄ = Ω² (M̂_b + ΔM̂(β_n)) q̄ of each
+    nodal diameter; the inverse of :func:`cyclic_coupling` (a lumped model's own modes).
+    """
+    import scipy.linalg as sla
+
+    N, P = coupling.n_blades, blade.n_dof
+    unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+    om = np.empty((N // 2 + 1, P))
+    sh = np.empty((N // 2 + 1, P, P), complex)
+    for n in range(N // 2 + 1):
+        M = blade.mass + coupling.mass[n]
+        K = blade.stiffness + coupling.stiffness[n]
+        if 2 * n in (0, N):
+            M, K = M.real, K.real
+        lam, v = sla.eigh(K, M)
+        om[n] = np.sqrt(lam) * blade.omega_ref
+        sh[n] = np.asarray(blade.si_scale, float)[:, None] * v / np.sqrt(unit)
+    return om, sh
+
+
+def write_cyclic_modes(path: str | Path, omega: NDArray, shapes: NDArray, header: str = "") -> None:
+    """Write modes (rad/s; SI blade parts, mass-normalised) in the CSV format of the module docstring."""
+    lines = [f"# {ln}" for ln in header.splitlines()] + [",".join(COLUMNS) + ",modal_mass"]
+    n_nd, P, _ = shapes.shape
+    for n in range(n_nd):
+        for m in range(P):
+            for p in range(P):
+                z = shapes[n, p, m]
+                lines.append(f"{n},{m + 1},{omega[n, m] / (2 * np.pi):.17g},{p + 1},{z.real:.17g},{z.imag:.17g},1")
+    Path(path).write_text("\n".join(lines) + "\n")
