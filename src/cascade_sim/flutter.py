@@ -260,7 +260,14 @@ def system_matrices(rotor: Rotor, source: AeroSource, k: float | None = None,
 
 
 def structural_modes(rotor: Rotor) -> NDArray[np.float64]:
-    """Mass-normalised in-vacuum modes Φ of the (mistuned) rotor (eq.28), block-diagonal per blade."""
+    """Mass-normalised in-vacuum modes Φ of the (mistuned) rotor (eq.28): block-diagonal per
+    blade for uncoupled blades; the assembly's modes (ΦᵀM̂Φ = I, ΦᵀK̂₀Φ = Ω², real) when the
+    blades are coupled structurally — the general-mode Φ of eq.28-30."""
+    if rotor.is_coupled:
+        import scipy.linalg as sla
+
+        _, phi = sla.eigh(rotor.stiffness_matrix(hysteretic=False).real, rotor.mass_matrix())
+        return phi
     m = rotor.mass_blocks()
     kk = rotor.stiffness_blocks(hysteretic=False)
     # Per blade: symmetric-definite problem K φ = λ M φ, via Cholesky of M.
@@ -287,7 +294,8 @@ def tuned(rotor: Rotor, source: AeroSource, k: float | None = None) -> EigenResu
     """Tuned rotor, eq.16: each interblade phase β_n separately.
 
     For one DOF per blade Ω² = K̂(1+jg)/(M̂ + A(β_n)/μ) exactly (eq.16); with two DOF
-    per blade the d×d problem Ω²(M̂ + A(β_n)/μ) q̄ = K̂ q̄ is solved for each β_n.
+    per blade the d×d problem Ω²(M̂ + A(β_n)/μ) q̄ = K̂ q̄ is solved for each β_n.  A tuned
+    structural coupling adds its blocks: M̂ + ΔM̂(β_n) and K̂(1+jg) + ΔK̂(β_n)(1+jg_c).
     """
     if not rotor.is_tuned:
         raise AnalysisError("method 'tuned' needs a tuned rotor, but the model has [mistuning]; "
@@ -295,14 +303,16 @@ def tuned(rotor: Rotor, source: AeroSource, k: float | None = None) -> EigenResu
     k = rotor.k_ref if k is None else float(k)
     mu = rotor.mass_ratio
     A_n = travelling_wave_aero(rotor, source, k)[0]  # (N, d, d)
-    Ms = rotor.section_mass()
-    Ks = rotor.stiffness_blocks(hysteretic=True)[0]
+    # a tuned structural coupling is block-diagonal in travelling waves too: ΔM̂(β_n), ΔK̂(β_n)
+    dM, dK = rotor.coupling_blocks(hysteretic=True)
+    Ms = rotor.section_mass()[None] + dM  # (N, d, d)
+    Ks = rotor.stiffness_blocks(hysteretic=True)[0][None] + dK
     n, d = rotor.n_blades, rotor.n_dof
     if d == 1:
-        omega = np.sqrt((Ks[0, 0] / (Ms[0, 0] + A_n[:, 0, 0] / mu)).astype(complex))
+        omega = np.sqrt((Ks[:, 0, 0] / (Ms[:, 0, 0] + A_n[:, 0, 0] / mu)).astype(complex))
         xw = np.ones((n, 1, 1), dtype=complex)
     else:
-        lam, xw = np.linalg.eig(np.linalg.solve(Ms[None] + A_n / mu, np.broadcast_to(Ks, A_n.shape)))
+        lam, xw = np.linalg.eig(np.linalg.solve(Ms + A_n / mu, Ks))
         omega = np.sqrt(lam.astype(complex)).reshape(-1)
     # blade-coordinate eigenvectors: travelling wave n with section shape x: q_i = x e^{j i β_n}
     E = E_matrix(n, 1)  # (N blades, N waves)
@@ -353,6 +363,9 @@ def centroid_estimate(rotor: Rotor, source: AeroSource, k: float | None = None) 
     """
     if rotor.n_dof != 1:
         raise AnalysisError("the eq.88 centroid estimate is for one DOF per blade")
+    if rotor.is_coupled:
+        raise AnalysisError("the eq.88 centroid estimate is for structurally uncoupled blades (the model has "
+                            "a disk/shroud coupling); use the eigenvalues' centroid (EigenResult.centroid)")
     k = rotor.k_ref if k is None else float(k)
     A0 = self_influence(rotor, source, k)[0, 0]
     m = rotor.section_mass()[0, 0]

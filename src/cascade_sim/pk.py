@@ -43,7 +43,8 @@ class _PkProblem:
     """The frozen p-k operators A(k) = M̂⁻¹(K̂ - (V²/μ)·k²[A(k)]) of rotors differing only in the flow.
 
     Written on the Rotor's generic interface (mass/stiffness blocks, ``aero_k2l``); M̂ is
-    block-diagonal per blade, so M̂⁻¹X costs O(n²d) and not O(n³).
+    block-diagonal per blade, so M̂⁻¹X costs O(n²d) and not O(n³) — unless a structural
+    coupling carries mass (``Rotor.has_coupling_mass``): then the full inverse, O(n³) once.
     """
 
     def __init__(self, rotors: Sequence[Rotor], source: AeroSource):
@@ -51,12 +52,15 @@ class _PkProblem:
         for r in rotors[1:]:
             if (r.n_blades, r.dofs) != (r0.n_blades, r0.dofs) or not (
                     np.array_equal(r.mass_blocks(), r0.mass_blocks())
-                    and np.array_equal(r.stiffness_blocks(), r0.stiffness_blocks())):
+                    and np.array_equal(r.stiffness_blocks(), r0.stiffness_blocks())
+                    and _same_coupling(r.coupling, r0.coupling)):
                 raise AnalysisError("p-k over several operating points needs one structure "
                                     "(rotors that differ only in the flow, Rotor.with_flow)")
         self.rotor, self.source = r0, source
         self.nb, self.d, self.n = r0.n_blades, r0.n_dof, r0.size
+        # block inverse per blade; a coupling with mass makes M̂ full: its whole inverse then
         self.minv = np.linalg.inv(r0.mass_blocks())  # (N, d, d)
+        self.minv_full = np.linalg.inv(r0.mass_matrix()) if r0.has_coupling_mass else None
         self.minvk = self.apply_minv(r0.stiffness_matrix(hysteretic=True).astype(complex))
         self.V = np.array([r.reduced_velocity for r in rotors])
         self.c = np.array([r.reduced_velocity ** 2 / r.mass_ratio for r in rotors])
@@ -108,6 +112,8 @@ class _PkProblem:
 
     def apply_minv(self, X: NDArray) -> NDArray:
         """M̂⁻¹X for X of shape (..., n, m)."""
+        if self.minv_full is not None:
+            return np.matmul(self.minv_full, X)
         sh = X.shape
         xb = X.reshape(sh[:-2] + (self.nb, self.d, sh[-1]))
         return np.matmul(self.minv, xb).reshape(sh)
@@ -123,6 +129,16 @@ class _PkProblem:
         q = np.array([self.cache[kk] if kk in self.cache else fresh[kk] for kk in ku.tolist()])
         mq = self.apply_minv(aero_matrix_blade(q))
         return self.minvk[None] - self.c[vel][:, None, None] * mq[inv.ravel()]
+
+
+def _same_coupling(a, b) -> bool:
+    """Both uncoupled, or the same tuned structural coupling."""
+    if a is b:
+        return True
+    if a is None or b is None:
+        return False
+    return (a.loss_factor == b.loss_factor and np.array_equal(a.stiffness, b.stiffness)
+            and np.array_equal(a.mass, b.mass))
 
 
 def _sqrt_up(lam: NDArray) -> NDArray:
@@ -278,7 +294,7 @@ def _start_states(prob: _PkProblem, rotors: Sequence[Rotor], source: AeroSource,
     out = list(starts)
     if cold:
         kr = np.array([rotors[i].k_ref for i in cold])
-        om = rotors[0].blade_frequencies().ravel()
+        om = rotors[0].assembly_frequencies()
         fam = np.array([np.median(om[g]) for g in _k_groups(om)])
         kf = np.concatenate([fam / rotors[i].reduced_velocity for i in cold])
         A_n = prob.prefetch(np.concatenate([kr, kf]))[:kr.size] / (kr ** 2)[:, None, None, None]

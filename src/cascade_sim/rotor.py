@@ -47,7 +47,7 @@ FORCE_SIGN = np.array([-1.0, 1.0])  # f = [-L/b, M/b²]
 
 @dataclass(frozen=True)
 class Rotor:
-    """A rotor of N structurally uncoupled blades (see module docstring).
+    """A rotor of N blades, structurally uncoupled or coupled through ``coupling`` (see module docstring).
 
     Build it with :meth:`from_model`.  Nondimensional matrices are per unit
     reference mass and ω_R².
@@ -75,6 +75,13 @@ class Rotor:
     southwell: NDArray[np.float64] | None = None  # S_p per coordinate (structure.speed)
     rotor_speed: float = 0.0  # rpm
     coupling: DiskCoupling | None = None  # tuned disk/shroud coupling (structure.coupling)
+
+    def __post_init__(self) -> None:
+        c = self.coupling
+        if c is not None and (c.n_blades, c.n_dof) != (self.n_blades, self.blade.n_dof):
+            raise ModelError(f"the structural coupling is for {c.n_blades} blades of {c.n_dof} coordinates, the "
+                             f"rotor has {self.n_blades} blades of {self.blade.n_dof} (a coupled rotor cannot "
+                             "change its blade count)", key="coupling")
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -320,6 +327,36 @@ class Rotor:
         k = self.stiffness_blocks(hysteretic=False)
         lam = np.linalg.eigvals(np.linalg.solve(m, k)).real
         return np.sqrt(np.sort(lam, axis=1))
+
+    @property
+    def has_coupling_mass(self) -> bool:
+        """True when the structural coupling carries mass (ΔM̂ ≠ 0): the rotor's mass matrix is
+        then not block-diagonal per blade."""
+        return self.coupling is not None and bool(np.any(self.coupling.mass))
+
+    def assembly_frequencies(self) -> NDArray[np.float64]:
+        """In-vacuum natural frequencies of the whole rotor (N·d,), ascending, nondimensional
+        (Ω = ω/ω_R): the blades' own when uncoupled; with a structural coupling those of the
+        assembly, K̂ φ = Ω² M̂ φ with the coupling (per nodal diameter when tuned, eq.13)."""
+        if self.coupling is None:
+            return np.sort(self.blade_frequencies().ravel())
+        if self.is_tuned:
+            dm, dk = self.coupling.blocks(hysteretic=False)
+            m = self.mass_blocks()[0][None] + dm
+            k = self.stiffness_blocks(hysteretic=False)[0][None] + dk
+            lam = np.concatenate([np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(mm), kk)
+                                                     @ np.linalg.inv(np.linalg.cholesky(mm)).conj().T)
+                                  for mm, kk in zip(m, k)])
+        else:
+            import scipy.linalg as sla
+
+            lam = sla.eigvalsh(self.stiffness_matrix(hysteretic=False).real, self.mass_matrix())
+        return np.sqrt(np.sort(np.maximum(lam.real, 0.0)))
+
+    def max_frequency(self) -> float:
+        """The highest in-vacuum natural frequency (nondimensional): of the assembly when the
+        blades are coupled structurally, else of the blades."""
+        return float(self.assembly_frequencies().max())
 
     # ------------------------------------------------------------------ SI matrices
     def si_scale(self) -> NDArray[np.float64]:

@@ -184,8 +184,8 @@ def default_k_grid(rotor: Rotor, k_max: float | None = None, n: int = 41) -> NDA
 
 def default_k_max(rotor: Rotor) -> float:
     """The default upper end of the motion fit: max(2, 3·Ω_max·k_R), three times the
-    highest blade frequency's reduced frequency."""
-    return max(2.0, 3.0 * float(rotor.blade_frequencies().max()) * rotor.k_ref)
+    highest natural frequency's reduced frequency (of the assembly when the blades are coupled)."""
+    return max(2.0, 3.0 * rotor.max_frequency() * rotor.k_ref)
 
 
 def rotor_aero_data(rotor: Rotor, source: AeroSource, k: NDArray) -> NDArray[np.complex128]:
@@ -355,7 +355,16 @@ def _row_outputs(rotor: Rotor) -> tuple[NDArray, NDArray]:
 
 
 def structural_matrices(rotor: Rotor) -> tuple[NDArray, NDArray, NDArray]:
-    """SI mass, equivalent-viscous damping and stiffness matrices (N·d × N·d, blade-major)."""
+    """SI mass, equivalent-viscous damping and stiffness matrices (N·d × N·d, blade-major).
+
+    The hysteretic loss factor g of each blade coordinate becomes the viscous c = g k/ω at
+    that coordinate's uncoupled frequency ω (the same dissipation per cycle there).  A
+    structural coupling (:mod:`cascade_sim.structure.coupling`) adds its SI ΔM, ΔK (the same
+    row and column scaling as the blades') and, for its loss factor g_c, the viscous
+    C_c = g_c W^{-1/2} ΔK W^{-1/2}, W = diag of the nominal blade's uncoupled coordinate
+    frequencies: for springs between like coordinates exactly g_c ΔK_pp/ω_p, the blade
+    rule applied at the coordinate's own frequency (symmetric, positive semi-definite).
+    """
     from .transforms import block_diag_stack
 
     m = rotor.mass
@@ -372,7 +381,18 @@ def structural_matrices(rotor: Rotor) -> tuple[NDArray, NDArray, NDArray]:
     Cs = np.zeros_like(Ks)
     idx = np.arange(rotor.n_dof)
     Cs[:, idx, idx] = rotor.damping[None, :] * kd / w_dof  # c = g k / ω
-    return block_diag_stack(Ms), block_diag_stack(Cs), block_diag_stack(Ks)
+    M, C, K = block_diag_stack(Ms), block_diag_stack(Cs), block_diag_stack(Ks)
+    if rotor.coupling is not None:
+        full = np.tile(rs, rotor.n_blades)[:, None] * np.tile(cs, rotor.n_blades)[None, :]
+        dm, dk = rotor.coupling.blade_matrices(hysteretic=False)
+        dk_si = dk.real * m * rotor.omega_ref**2 * full
+        M = M + dm.real * m * full
+        K = K + dk_si
+        if rotor.coupling.loss_factor:
+            w0 = np.tile(np.sqrt(np.diag(rotor.section_stiffness()) / np.diag(rotor.section_mass()))
+                         * rotor.omega_ref, rotor.n_blades)
+            C = C + rotor.coupling.loss_factor * dk_si / np.sqrt(w0[:, None] * w0[None, :])
+    return M, C, K
 
 
 @dataclass
@@ -432,7 +452,7 @@ def check_modes_in_range(rotor: Rotor, fit: RotorFit) -> bool:
     from .errors import RangeWarning
 
     f_lim = fit.valid_frequency(rotor.velocity, rotor.semi_chord) / (2 * math.pi)
-    f_max = float(rotor.blade_frequencies().max()) * rotor.omega_ref / (2 * math.pi)
+    f_max = rotor.max_frequency() * rotor.omega_ref / (2 * math.pi)
     if f_max <= f_lim:
         return True
     u_min = 2 * math.pi * f_max * rotor.semi_chord / fit.k_max

@@ -90,7 +90,7 @@ def check_scenario(scen, rotor, fit) -> list[str]:
     msgs = []
     limits = {"motion": fit.valid_frequency(U, b) / (2 * math.pi),
               "gust": fit.valid_frequency(U, b, part="gust") / (2 * math.pi)}
-    f_blade = float(rotor.blade_frequencies().max()) * rotor.omega_ref / (2 * math.pi)
+    f_blade = rotor.max_frequency() * rotor.omega_ref / (2 * math.pi)  # the assembly's when coupled
     if f_blade > limits["motion"]:
         msgs.append(f"{scen.file}: the highest blade frequency {f_blade:.6g} Hz lies above the aerodynamic "
                     f"fit's valid range ({limits['motion']:.6g} Hz = k_max·U/(2πb), k_max = {fit.k_max:.4g}): "

@@ -113,7 +113,7 @@ def flow_ranges(rotor: Rotor, fit: RotorFit | None) -> dict[str, ParameterRange]
         return {VELOCITY: ParameterRange(0.0, np.inf, min_exclusive=True, reason="the flow velocity must be positive"),
                 DENSITY: dens}
     k_max = float(fit.k_max)       # the motion fit's data range (RotorFit.k_max)
-    w_max = float(np.max(rotor.blade_frequencies())) * rotor.omega_ref
+    w_max = rotor.max_frequency() * rotor.omega_ref  # of the assembly when the blades are coupled
     u_min = w_max * b / k_max
     why = (f"the aerodynamic fit covers k = omega b/U <= {k_max:.4g}, and the highest structural frequency "
            f"{w_max / (2 * np.pi):.4g} Hz (b = {b:.4g} m) stays inside it for U >= omega b/k_max = {u_min:.4g} m/s; "
@@ -346,7 +346,7 @@ def run_export_fmu(model_path: str | Path, out_path: str | Path, fmi: str = "2.0
         if rng is not None and np.isfinite(getattr(rng, "min", np.nan)) and rng.min > 0:
             # U_min = ω_max b / k_max (flow_ranges), so the fit's k_max = ω_max b / U_min
             b, u, rotor = model.blade.semi_chord, model.flow.velocity, Rotor.from_model(model)
-            k_max = float(np.max(rotor.blade_frequencies())) * rotor.omega_ref * b / rng.min
+            k_max = rotor.max_frequency() * rotor.omega_ref * b / rng.min
             print(f"  valid range: flow.velocity >= {rng.min:.6g} m/s (the fit covers k <= {k_max:.4g}); at "
                   f"U = {u:g} m/s inputs up to {k_max * u / (2 * np.pi * b):.6g} Hz are inside the fit, "
                   "higher frequencies are extrapolated")

@@ -56,8 +56,9 @@ class StabilityKernel:
     - ``"pk"``:   B = M⁻¹(K - c_f [A(k_f)]/μ), ρ = Ω², c_f = (k_f/k_R)²;
     - ``"eq63"``: B = K⁻¹(M + [A(k_f)]/μ), ρ = 1/Ω².
 
-    M = blockdiag((1+ε_i) M̂), K = blockdiag((1+δ_i) K̂(1+jg)).  Of the N·d eigenvalues of
-    family f's problem the f-th group of N (ascending Re Ω) is kept.
+    M = blockdiag((1+ε_i) M̂), K = blockdiag((1+δ_i) K̂(1+jg)), plus a tuned structural coupling
+    ΔM, ΔK(1+jg_c) when the rotor has one.  Of the N·d eigenvalues of family f's problem the
+    f-th group of N (ascending Re Ω) is kept.
 
     Attributes
     ----------
@@ -75,6 +76,11 @@ class StabilityKernel:
         k_R = ω_R b/U.
     dLa : ndarray (F, n, n) complex or None
         ∂La/∂k at k_f (central difference), for :meth:`pk_deviation`.
+    dM, dK : ndarray (n, n) or None
+        A tuned structural coupling in blade coordinates (ΔM, ΔK(1+jg_c),
+        :mod:`cascade_sim.structure.coupling`); None: uncoupled blades.  With it the factor D
+        is no longer block-diagonal and is inverted whole (D = M + ΔM or K + ΔK); the
+        sensitivities use the left vectors of D⁻¹ accordingly (:meth:`sensitivities`).
     """
 
     n_blades: int
@@ -86,6 +92,8 @@ class StabilityKernel:
     form: str = "pk"
     k_ref: float = 1.0
     dLa: NDArray[np.complex128] | None = None
+    dM: NDArray | None = None
+    dK: NDArray | None = None
 
     def __post_init__(self) -> None:
         self.La = np.asarray(self.La, dtype=complex)
@@ -154,8 +162,24 @@ class StabilityKernel:
             Ap = aero_matrix_blade(travelling_wave_aero(rotor, source, k + h))
             Am = aero_matrix_blade(travelling_wave_aero(rotor, source, k - h))
             dLa = (Ap - Am) / (2 * h)[:, None, None] / mu
+        dM = dK = None
+        if rotor.is_coupled:
+            dM, dK = rotor.coupling.blade_matrices(hysteretic=True)
         return cls(rotor.n_blades, rotor.n_dof, La, rotor.section_mass(),
-                   rotor.section_stiffness() * (1.0 + 1j * rotor.damping)[:, None], k, form, rotor.k_ref, dLa)
+                   rotor.section_stiffness() * (1.0 + 1j * rotor.damping)[:, None], k, form, rotor.k_ref, dLa,
+                   dM, dK)
+
+    @property
+    def coupled(self) -> bool:
+        """True with a structural coupling (``dM``/``dK``)."""
+        return self.dM is not None or self.dK is not None
+
+    def _coupling_sides(self) -> tuple[NDArray, NDArray]:
+        """(ΔD, ΔG): the coupling on the factor's side and on the other (eq63: ΔK, ΔM; pk: ΔM, ΔK)."""
+        n = self.size
+        dM = np.zeros((n, n)) if self.dM is None else np.asarray(self.dM)
+        dK = np.zeros((n, n)) if self.dK is None else np.asarray(self.dK)
+        return (dK, dM) if self.form == "eq63" else (dM, dK)
 
     @property
     def size(self) -> int:
@@ -191,6 +215,14 @@ class StabilityKernel:
         A = np.broadcast_to(self._aero_term(f), (S, self.size, self.size)).copy()
         idx = np.arange(N)
         A.reshape(S, N, d, N, d)[:, idx, :, idx, :] += ys.T[:, :, None, None] * Gsec[None, None]
+        if self.coupled:
+            # D = blockdiag((1+x_j) D̂) + ΔD is full: invert it whole, (S, n, n)
+            dD, dG = self._coupling_sides()
+            A = A + dG[None]
+            D = np.zeros((S, self.size, self.size), dtype=complex)
+            D.reshape(S, N, d, N, d)[:, idx, :, idx, :] = xs.T[:, :, None, None] * Dsec[None, None]
+            Dinv = np.linalg.inv(D + dD[None])
+            return Dinv @ A, Dinv
         Dinv = np.linalg.inv(Dsec)[None, None] / xs[:, :, None, None]  # (S, N, d, d)
         B = np.einsum("sNab,sNbm->sNam", Dinv, A.reshape(S, N, d, N * d)).reshape(S, N * d, N * d)
         return B, Dinv
@@ -303,10 +335,18 @@ class StabilityKernel:
         zs, dms, dks, oms = [], [], [], []
         for f in range(self.n_families):
             rho, X, W, Dinv, keep, near = self._decompose(eps, dlt, f, cluster_tol)
-            Wb = W.reshape(-1, N, d)  # (modes, N, d)
             Xb = X.reshape(N, d, -1)  # (N, d, modes)
-            d_x = -rho[:, None] / xs[0][None, :] * np.einsum("iNa,Nai->iN", Wb, Xb)
-            d_y = np.einsum("iNa,Nab,bc,Nci->iN", Wb, Dinv, Gsec, Xb)
+            if Dinv.ndim == 2:
+                # coupled: ∂B/∂x_j = -D⁻¹ E_j D̂ E_jᵀ B, ∂B/∂y_j = D⁻¹ E_j Ĝ E_jᵀ (E_j: blade j's
+                # rows), so ∂ρ_i/∂x_j = -ρ_i (W_i D⁻¹)_j D̂ X_i,j and ∂ρ_i/∂y_j = (W_i D⁻¹)_j Ĝ X_i,j
+                Dsec, _ = self._sections()
+                WD = (W @ Dinv).reshape(-1, N, d)
+                d_x = -rho[:, None] * np.einsum("iNa,ab,Nbi->iN", WD, Dsec, Xb)
+                d_y = np.einsum("iNa,ab,Nbi->iN", WD, Gsec, Xb)
+            else:
+                Wb = W.reshape(-1, N, d)  # (modes, N, d)
+                d_x = -rho[:, None] / xs[0][None, :] * np.einsum("iNa,Nai->iN", Wb, Xb)
+                d_y = np.einsum("iNa,Nab,bc,Nci->iN", Wb, Dinv, Gsec, Xb)
             d_x, d_y = self._cluster_mean(d_x, near), self._cluster_mean(d_y, near)
             d_m, d_k = (d_y, d_x) if self.form == "eq63" else (d_x, d_y)
             om = self._omega(rho[keep])
@@ -347,7 +387,8 @@ class StabilityKernel:
             kf = self.k[f]
             dA = self.dLa[f] if self.form == "eq63" else \
                 -((kf / self.k_ref) ** 2 * self.dLa[f] + 2 * kf / self.k_ref**2 * self.La[f])
-            dB = np.einsum("Nab,Nbm->Nam", Dinv, dA.reshape(N, d, -1)).reshape(self.size, self.size)
+            dB = Dinv @ dA if Dinv.ndim == 2 else \
+                np.einsum("Nab,Nbm->Nam", Dinv, dA.reshape(N, d, -1)).reshape(self.size, self.size)
             drho = np.einsum("in,nm,mi->i", W, dB, X)
             drho = self._cluster_mean(drho[:, None], near)[:, 0]
             r = rho[keep]
