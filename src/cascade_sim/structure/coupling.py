@@ -134,6 +134,33 @@ class DiskCoupling:
         return cls(stiffness=(shape * kc).astype(complex), mass=(shape * mc).astype(complex),
                    loss_factor=float(loss_factor))
 
+    @classmethod
+    def links(cls, n_blades: int, stiffness: ArrayLike, ahead: ArrayLike, behind: ArrayLike,
+              loss_factor: float = 0.0) -> "DiskCoupling":
+        """General neighbour links: springs k (L×L) on the L relative motions
+        Δ_i = A q_{i+1} − B q_i (A, B: L×P), strain energy ½ Σ_i Δ_iᵀ k Δ_i, so that::
+
+            ΔK̂(β) = (A e^{jβ} − B)ᴴ k (A e^{jβ} − B)
+
+        (Hermitian, positive semi-definite, ΔK̂(−β) = conj ΔK̂(β)); A = B = I is :meth:`springs`.
+        A link between different coordinates of neighbours (a shroud contact joining one
+        blade's bending to the next one's torsion) makes ΔK̂(β) complex: its modes are
+        travelling waves with a phase across the blade's coordinates.
+        """
+        k = np.atleast_2d(np.asarray(stiffness, dtype=float))
+        a = np.atleast_2d(np.asarray(ahead, dtype=float))
+        b = np.atleast_2d(np.asarray(behind, dtype=float))
+        if a.shape != b.shape or k.shape != (a.shape[0], a.shape[0]):
+            raise ModelError(f"links need A, B of one shape (L, P) and k (L, L), got {a.shape}, {b.shape}, {k.shape}")
+        _square(k, "stiffness")
+        if np.linalg.eigvalsh(0.5 * (k + k.T)).min() < -1e-12 * max(1.0, np.abs(k).max()):
+            raise ModelError(f"link stiffness must be positive semi-definite, got {k.tolist()}")
+        e = np.exp(1j * interblade_phases(int(n_blades)))[:, None, None]
+        r = a[None] * e - b[None]  # (N, L, P)
+        kk = np.conj(np.swapaxes(r, 1, 2)) @ k[None] @ r
+        kk = 0.5 * (kk + np.conj(np.swapaxes(kk, 1, 2)))
+        return cls(stiffness=kk, mass=np.zeros_like(kk), loss_factor=float(loss_factor))
+
     def blocks(self, hysteretic: bool = True) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
         """(ΔM̂(β_n), ΔK̂(β_n)(1 + j g_c)) stacks (N, P, P); without the loss factor when not ``hysteretic``."""
         k = self.stiffness * (1.0 + 1j * self.loss_factor) if hysteretic else self.stiffness

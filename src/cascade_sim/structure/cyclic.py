@@ -68,6 +68,7 @@ from numpy.typing import NDArray
 from ..errors import ModelError
 
 COLUMNS = ("nodal_diameter", "mode", "frequency", "coordinate", "cos", "sin")
+MASS_ROUNDING = 1e-12  # |ΔM̂| below this × |M̂_b|: the rounding of Φ̂^{-H}Φ̂^{-1} (~1e-15 for cond Φ̂ ~ 10), no mass
 MAX_CONDITION = 1e10  # Φ̂_n more singular than this: its modes do not span the blade's coordinates
 
 
@@ -203,6 +204,10 @@ def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
         if 2 * src in (0, N):
             dm, dk = dm.real.astype(complex), dk.real.astype(complex)
         full_m[n], full_k[n] = (dm.conj(), dk.conj()) if conj else (dm, dk)
+    if np.abs(full_m).max() <= MASS_ROUNDING * np.abs(blade.mass).max():
+        # the modes' blade parts are M̂_b-orthonormal to rounding: the coupling has no mass, and
+        # an exact zero keeps the block-diagonal mass of the fast paths (pk, mistuning kernel)
+        full_m = np.zeros_like(full_m)
     return DiskCoupling(stiffness=full_k, mass=full_m, loss_factor=float(loss_factor))
 
 
@@ -225,6 +230,8 @@ def assembly_modes(blade, coupling) -> tuple[NDArray[np.float64], NDArray[np.com
         if 2 * n in (0, N):
             M, K = M.real, K.real
         lam, v = sla.eigh(K, M)
+        big = v[np.argmax(np.abs(v), axis=0), np.arange(P)]
+        v = v * (np.abs(big) / big)[None, :]  # phase: each mode's largest coordinate real > 0
         om[n] = np.sqrt(lam) * blade.omega_ref
         sh[n] = np.asarray(blade.si_scale, float)[:, None] * v / np.sqrt(unit)
     return om, sh
