@@ -1,0 +1,166 @@
+"""A structurally coupled rotor (disk/shroud, structure/coupling.py) through the frequency-domain
+paths: eq.16 per travelling wave, the four coordinate systems of eq.63, p-k, V-g, the
+mistuning kernel.
+
+References: the four formulations are similarity transforms of one problem (eq.13, 18, 26,
+30), so their eigenvalues agree to rounding; a tuned coupled rotor's p-k roots are the
+scalar fixed points per travelling wave Ω² = (k̂ + ΔK̂_n − (V²/μ)Q_n(k))/(m̂ + ΔM̂_n),
+k = Re Ω/V, found here by Brent's method (an independent solver of the same equation);
+V-g and p-k meet exactly at a neutral point (both are exact at ζ = 0).
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy import optimize
+from scipy.optimize import linear_sum_assignment
+
+from cascade_sim import flutter as fl
+from cascade_sim.aero import make_source
+from cascade_sim.config import load_model
+from cascade_sim.mistuning.kernel import StabilityKernel
+from cascade_sim.rotor import Rotor
+from cascade_sim.structure.coupling import DiskCoupling
+
+from conftest import MODELS
+
+
+def _one_to_one(a, b):
+    d = np.abs(a[:, None] - b[None, :])
+    r, c = linear_sum_assignment(d)
+    return d[r, c].max()
+
+
+@pytest.fixture(scope="module")
+def cyclic12():
+    m = load_model(MODELS / "cyclic12.toml")
+    return m, Rotor.from_model(m), make_source(m)
+
+
+@pytest.fixture(scope="module")
+def fan14():
+    m = load_model(MODELS / "fan14.toml")
+    return m, Rotor.from_model(m), make_source(m)
+
+
+def _with_mass(r: Rotor) -> Rotor:
+    """The rotor with a coupling mass added to its coupling (a shroud segment shared by neighbours)."""
+    extra = DiskCoupling.springs(r.n_blades, np.zeros(r.n_dof), 0.03 * np.diag(np.diag(r.section_mass())))
+    c = r.coupling
+    return r.with_coupling(DiskCoupling(c.stiffness, c.mass + extra.mass, c.loss_factor))
+
+
+@pytest.mark.parametrize("mass", [False, True])
+def test_four_formulations_agree_for_a_coupled_mistuned_rotor(cyclic12, mass):
+    # 1e-10 relative: similarity transforms of a 24×24 problem (P, E unitary up to scaling,
+    # the assembly modes Φ mass-orthonormal); eig's rounding ~1e-14 × cond of the eigenvectors.
+    _, r, src = cyclic12
+    r = r.with_mistuning(stiffness=0.02 * np.sin(np.arange(12) * 1.3))
+    if mass:
+        r = _with_mass(r)
+    ref = fl.fixed_k(r, src, coordinates="blade").Omega
+    for c in ("travelling", "standing", "modal"):
+        om = fl.fixed_k(r, src, coordinates=c).Omega
+        assert _one_to_one(om, ref) < 1e-10 * np.abs(ref).max(), c
+    # the general-mode Φ of a coupled rotor is the assembly's (ΦᵀMΦ = I, ΦᵀKΦ diagonal)
+    phi = fl.structural_modes(r)
+    K = phi.T @ r.stiffness_matrix(False).real @ phi
+    assert np.allclose(phi.T @ r.mass_matrix() @ phi, np.eye(24), atol=1e-12)
+    assert np.abs(K - np.diag(np.diag(K))).max() < 1e-12 * np.abs(K).max()
+
+
+@pytest.mark.parametrize("mass", [False, True])
+def test_tuned_per_wave_equals_the_whole_rotor(cyclic12, fan14, mass):
+    # eq.16 with ΔK̂(β_n), ΔM̂(β_n) in each block vs the blade-coordinate problem (1e-10: rounding)
+    for rr, src in ((cyclic12[1], cyclic12[2]),
+                    (fan14[1].with_coupling(DiskCoupling.springs(14, [0.05], loss_factor=0.01)), fan14[2])):
+        if mass:
+            rr = _with_mass(rr)
+        a = fl.tuned(rr, src).Omega
+        b = fl.fixed_k(rr, src).Omega
+        assert _one_to_one(a, b) < 1e-10 * np.abs(b).max()
+        assert np.ptp(a.real) > 0.01  # the coupling separates the waves' frequencies
+
+
+@pytest.mark.parametrize("mass", [False, True])
+def test_pk_of_a_tuned_coupled_one_dof_rotor_is_the_scalar_fixed_point_per_wave(fan14, mass):
+    # 1e-9: both converge k to ~1e-10 relative (as tests/test_flutter_pk.py for the uncoupled fan)
+    _, r, src = fan14
+    r = r.with_coupling(DiskCoupling.springs(14, [0.04]))
+    if mass:
+        r = _with_mass(r)
+    V, mu = r.reduced_velocity, r.mass_ratio
+    dM, dK = r.coupling_blocks()
+    ms, ks = r.section_mass()[0, 0], r.section_stiffness()[0, 0]
+
+    def omega(n, k):
+        q = r.aero_k2l(src, [k])[0][0, n, 0, 0]
+        return np.sqrt(complex((ks + dK[n, 0, 0] - V * V / mu * q) / (ms + dM[n, 0, 0])))
+
+    ref = []
+    for n in range(14):
+        kn = optimize.brentq(lambda kk: omega(n, kk).real / V - kk, 0.2, 1.5, xtol=1e-14, rtol=1e-13)
+        ref.append(1j * omega(n, kn))
+    res = fl.pk(r, src)
+    assert _one_to_one(res.s, np.array(ref)) < 1e-9
+
+
+def test_vg_and_pk_meet_at_the_coupled_flutter_point(fan14):
+    # The fan flutters (issue 3: ζ = -0.0147 at its velocity); torsion springs move the flutter
+    # speed.  V-g's neutral point and p-k's are the same equation at ζ = 0: 1e-6 relative (the
+    # brentq tolerances of both, ~1e-12, and V-g's branch interpolation of nothing: it is refined).
+    _, r, src = fan14
+    r = r.with_coupling(DiskCoupling.springs(14, [0.04]))
+    U = np.linspace(40.0, 120.0, 5)  # the fan's margin crosses zero near 70 m/s
+    sw = fl.sweep(r, src, U, "pk")
+    assert sw.flutter_velocity is not None
+    k = np.linspace(1.0, 4.0, 80)  # k = ωb/U of the torsion family at 40-120 m/s
+    vg = fl.vg(r, src, k)
+    assert vg.flutter_velocity == pytest.approx(sw.flutter_velocity, rel=1e-6)
+    u0 = fl.sweep(fan14[1], src, U, "pk").flutter_velocity
+    assert abs(sw.flutter_velocity / u0 - 1) > 0.01  # the coupling matters
+
+
+@pytest.mark.parametrize("mass", [False, True])
+@pytest.mark.parametrize("form", ["eq63", "pk"])
+def test_mistuning_kernel_of_a_coupled_rotor(cyclic12, mass, form):
+    # The kernel (batched, factor inverted whole with a coupling) against the plain eigenproblem
+    # it evaluates, written here from the rotor's matrices (1e-10: rounding of two eig solves);
+    # its analytic ∂ζ/∂δ, ∂ζ/∂ε against central differences of itself (h = 1e-6: truncation
+    # ~1e-12, rounding ~1e-10/1e-6; 1e-6 absolute on O(1e-2) derivatives).
+    _, r, src = cyclic12
+    if mass:
+        r = _with_mass(r)
+    kr = r.k_ref
+    ker = StabilityKernel.from_rotor(r, src, k=kr, form=form)
+    eps = 0.01 * np.cos(np.arange(12) * 0.7)
+    dlt = 0.02 * np.sin(np.arange(12) * 1.3)
+    rm = r.with_mistuning(mass=eps, stiffness=dlt)
+    La = ker.La[0]
+    if form == "eq63":
+        lam = np.linalg.eigvals(np.linalg.solve(rm.stiffness_matrix(), rm.mass_matrix() + La))
+        ref = 1 / np.sqrt(lam.astype(complex))
+    else:
+        lam = np.linalg.eigvals(np.linalg.solve(rm.mass_matrix(), rm.stiffness_matrix() - La))
+        ref = np.sqrt(lam.astype(complex))
+    om = ker.omegas(eps, dlt)
+    # the kernel's Ω is the conjugate convention (ζ = Im Ω/|Ω|): compare |Ω| and damping
+    assert _one_to_one(np.sort_complex(np.abs(om.real) + 1j * np.abs(om.imag)),
+                       np.abs(ref.real) + 1j * np.abs(ref.imag)) < 1e-10
+    z, dm, dk, _ = ker.sensitivities(eps, dlt)
+    h = 1e-6
+    for j in (0, 5):
+        e = np.zeros(12)
+        e[j] = h
+        fd_k = (ker.damping(eps, dlt + e) - ker.damping(eps, dlt - e)) / (2 * h)
+        fd_m = (ker.damping(eps + e, dlt) - ker.damping(eps - e, dlt)) / (2 * h)
+        assert np.abs(fd_k - dk[:, j]).max() < 1e-6
+        assert np.abs(fd_m - dm[:, j]).max() < 1e-6
+
+
+def test_coupled_rotor_refuses_another_blade_count(cyclic12):
+    from cascade_sim.errors import ModelError
+
+    with pytest.raises(ModelError, match="cannot change its blade count"):
+        dataclasses.replace(cyclic12[1], n_blades=10, mass_mistuning=np.zeros(10), stiffness_mistuning=np.zeros(10))
