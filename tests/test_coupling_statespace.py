@@ -1,0 +1,183 @@
+"""A structurally coupled rotor through the time domain: the SI structural matrices, the
+state-space model against p-k, the marches against control.forced_response, scenarios and
+FMU export.
+
+References: a spring ring's SI matrices written by hand from the strain energy
+(K_ii += 2k, K_i,i±1 −= k) and its in-vacuum damping ratios from the stated viscous rule;
+the frequency-domain solve of those hand-written matrices; p-k (the frequency-domain
+method, exact at ζ = 0); control.forced_response (an independent integrator of the same
+state-space model).
+"""
+
+import copy
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.optimize import linear_sum_assignment
+
+from cascade_sim import flutter as fl
+from cascade_sim import statespace as ss
+from cascade_sim.aero import make_source
+from cascade_sim.config import load_model, model_from_dict
+from cascade_sim.march import make_marcher, march
+from cascade_sim.rotor import Rotor
+from cascade_sim.structure.coupling import DiskCoupling
+
+from conftest import MODELS, base_dict
+
+
+def _ring_model(n=6, dofs=("bending", "torsion"), g=0.01, gc=0.02, k=(3.0e4, 25.0), x_a=0.15):
+    d = base_dict(dofs=dofs, n=n, mass=2.0, structural_damping=g)
+    d["blade"].pop("mass_ratio")
+    if "bending" in dofs:
+        d["blade"]["static_unbalance"] = x_a
+    d["aero"] = {"model": "flat_plate_cascade", "gap_chord": 1.0, "stagger": 30.0}
+    d["coupling"] = {"model": "springs", "stiffness": list(k)[:len(dofs)] if len(dofs) == 2 else [k[1]],
+                     "loss_factor": gc}
+    return model_from_dict(d)
+
+
+def _hand_si(model, n):
+    """M, C, K (SI, blade-major [h, α] per blade) of the section ring from the textbook section."""
+    bl = model.blade
+    m, b = bl.mass, bl.semi_chord
+    S, I = m * bl.static_unbalance * b, m * bl.radius_of_gyration**2 * b * b
+    wh, wa = 2 * np.pi * bl.bending_frequency, 2 * np.pi * bl.torsion_frequency
+    g = bl.structural_damping[0]
+    kc = np.diag(model.coupling["stiffness"].diagonal())
+    gc = model.coupling["loss_factor"]
+    Mb = np.array([[m, S], [S, I]])
+    Kb = np.diag([m * wh**2, I * wa**2])
+    Cb = g * np.diag([m * wh, I * wa])  # c = g k/ω at each DOF's frequency
+    M, K, C = np.kron(np.eye(n), Mb), np.kron(np.eye(n), Kb), np.kron(np.eye(n), Cb)
+    Cc = gc * np.diag(kc.diagonal() / np.array([wh, wa]))  # the stated rule: g_c k_pp/ω_p
+    for i in range(n):
+        j = (i + 1) % n
+        for a, bb, sg in ((i, i, 1), (j, j, 1), (i, j, -1), (j, i, -1)):
+            K[2 * a:2 * a + 2, 2 * bb:2 * bb + 2] += sg * kc
+            C[2 * a:2 * a + 2, 2 * bb:2 * bb + 2] += sg * Cc
+    return M, C, K
+
+
+def test_si_structural_matrices_of_a_spring_ring_match_the_hand_assembly():
+    # 1e-12 relative: the same numbers through the nondimensional round trip (rounding only)
+    model = _ring_model()
+    r = Rotor.from_model(model)
+    M, C, K = ss.structural_matrices(r)
+    Mh, Ch, Kh = _hand_si(model, 6)
+    for a, b in ((M, Mh), (C, Ch), (K, Kh)):
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
+    # the vacuum state space: transfer function = the hand-written frequency-domain solve
+    sys = ss.rotor_statespace(r, None)
+    for w in (300.0, 700.0, 1500.0):
+        H = np.linalg.inv(-w * w * Mh + 1j * w * Ch + Kh)
+        G = sys(1j * w)[:12, :12]
+        assert np.abs(G - H).max() <= 1e-9 * np.abs(H).max()
+
+
+def test_vacuum_damping_of_a_torsion_ring_per_nodal_diameter():
+    # one DOF: mode n has k_n = k_b + 2k(1−cos β_n), c_n = g k_b/ω_b + g_c 2k(1−cos β_n)/ω_b, so
+    # ζ_n = c_n/(2 I ω_n) and ω_n² (1 − ζ_n²) the damped frequency²; 1e-10: eig of 12 states
+    model = _ring_model(dofs=("torsion",), k=(0, 25.0))
+    r = Rotor.from_model(model)
+    lam = np.linalg.eigvals(ss.rotor_statespace(r, None).A)
+    lam = lam[lam.imag > 0]
+    bl = model.blade
+    I = bl.mass * bl.radius_of_gyration**2 * bl.semi_chord**2
+    wb = 2 * np.pi * bl.torsion_frequency
+    dk = 2 * 25.0 * (1 - np.cos(2 * np.pi * np.arange(6) / 6))
+    kn = I * wb**2 + dk
+    cn = 0.01 * I * wb + 0.02 * dk / wb
+    wn = np.sqrt(kn / I)
+    ref = -cn / (2 * I) + 1j * wn * np.sqrt(1 - (cn / (2 * I * wn)) ** 2)
+    assert np.abs(np.sort_complex(lam) - np.sort_complex(ref)).max() <= 1e-10 * np.abs(ref).max()
+
+
+def _compare(r, src, lags=4):
+    pk = fl.pk(r, src)
+    fit = ss.fit_rotor_aero(r, src, "roger-opt", lags)
+    e = ss.statespace_eigen(ss.rotor_statespace(r, fit), r, src)
+    d = np.abs(e.s[:, None] - pk.s[None, :])
+    a, b = linear_sum_assignment(d)
+    return pk, e, a, b, d
+
+
+@pytest.mark.parametrize("case", ["section1_builtin", "section2_table", "beam_builtin", "section2_cyclic"])
+def test_coupled_pk_and_state_space_agree(case):
+    # p-k is exact at ζ = 0 and off it freezes the aerodynamics at k = Re Ω/V; the state space
+    # continues the fitted aerodynamics to complex s.  Their difference grows with |ζ| (first
+    # order: ζ·k·∂A/∂k/(μ M)), plus the fit's own error (~1e-4): per mode
+    # |Δζ| ≤ 0.05|ζ| + 3e-4 and |Δs|/|s| ≤ 3e-3 (measured: fan14 2.4e-4 / 3.4e-4, compressor table
+    # 8e-4 / 1.4e-3 at ζ up to 0.037, beam 1.5e-3 / 2.5e-3 at ζ up to 0.053).
+    if case == "section1_builtin":
+        m = load_model(MODELS / "fan14.toml")
+        r = Rotor.from_model(m).with_coupling(DiskCoupling.springs(14, [0.04], loss_factor=0.0))
+    elif case == "section2_table":
+        m = load_model(MODELS / "compressor24_table.toml")  # alternate mistuning: coupled + mistuned
+        r = Rotor.from_model(m).with_coupling(DiskCoupling.springs(24, np.diag([0.05, 0.02])))
+    elif case == "beam_builtin":
+        m = load_model(MODELS / "fan_blade_beam.toml").with_flow(velocity=150.0)
+        r = Rotor.from_model(m).with_coupling(DiskCoupling.springs(18, np.diag([0.05, 0.02, 0.02, 0.01])))
+    else:
+        m = load_model(MODELS / "cyclic12.toml")
+        r = Rotor.from_model(m).with_mistuning(stiffness=0.02 * np.sin(np.arange(12) * 1.3))
+    src = make_source(m)
+    pk, e, a, b, d = _compare(r, src)
+    assert np.all(d[a, b] / np.abs(pk.s[b]) <= 3e-3)
+    assert np.all(np.abs(e.damping_ratio[a] - pk.damping_ratio[b]) <= 0.05 * np.abs(pk.damping_ratio[b]) + 3e-4)
+    # and the coupling is felt: the frequencies spread beyond the uncoupled rotor's
+    r0 = r.with_coupling(None)
+    assert np.ptp(r.assembly_frequencies()[:r.n_blades]) > 2 * np.ptp(r0.assembly_frequencies()[:r.n_blades])
+
+
+@pytest.mark.parametrize("tuned", [True, False])
+def test_march_of_a_coupled_rotor_equals_control_forced_response(tuned):
+    # A force burst on blade 0 of the coupled cyclic12 rotor with fitted aerodynamics.  The tuned
+    # rotor marches in travelling-wave coordinates (the coupling is block-circulant), the mistuned
+    # one in the modal form; control.forced_response (scipy lsim, FOH) integrates the same
+    # system independently: 1e-8 of the peak (both exact for piecewise-linear input; rounding
+    # of the matrix exponentials over 400 steps).
+    m = load_model(MODELS / "cyclic12.toml")
+    r = Rotor.from_model(m)
+    if not tuned:
+        r = r.with_mistuning(stiffness=0.02 * np.sin(np.arange(12) * 1.3))
+    fit = ss.fit_rotor_aero(r, make_source(m), "roger-opt", 3)
+    sys = ss.rotor_statespace(r, fit)
+    dt, nt = 2e-5, 400
+    T = np.arange(nt) * dt
+    U = np.zeros((sys.ninputs, nt))
+    U[list(sys.input_labels).index("force_h[0]")] = 50.0 * np.sin(2 * np.pi * 140.0 * T) * (T < 4e-3)
+    mar = make_marcher(sys, dt, "foh", r.n_blades)
+    assert mar.path == ("travelling-wave" if tuned else mar.path)
+    y, _ = mar.run(U, return_states=False)
+    ref = ct.forced_response(sys, T, U).outputs
+    assert np.abs(y - ref).max() <= 1e-8 * np.abs(ref).max()
+    # the coupling carries the response to the unforced neighbour
+    j = list(sys.output_labels).index("blade_h[1]")
+    assert np.abs(ref[j]).max() > 1e-3 * np.abs(ref[list(sys.output_labels).index("blade_h[0]")]).max()
+
+
+def test_scenario_on_a_coupled_model_runs(tmp_path):
+    # The scenario path (fit, validity checks, march) on the cyclic-modes model: an impact on
+    # blade 0 reaches its neighbour through the disk; without the coupling only through the air,
+    # much less (μ = 0.7/(π·1.2·0.04²) ≈ 116: weak aerodynamic coupling; measured 0.55 against
+    # 0.068 of blade 0's peak, bound 5×).
+    from cascade_sim.scenario import scenario_from_dict
+    from cascade_sim.simulation import simulate
+
+    def run(model_path):
+        data = {"scenario": {"model": str(model_path), "duration": 0.01, "time_step": 2e-5},
+                "fit": {"method": "roger-opt", "lags": 3},
+                "disturbance": [{"kind": "impact", "blades": [0], "dof": "bending", "shape": "half_sine",
+                                 "peak": 200.0, "duration": 5e-4, "start": 1e-3}]}
+        res = simulate(scenario_from_dict(copy.deepcopy(data), file="s.toml", base_dir=tmp_path))
+        assert np.all(np.isfinite(res.outputs))
+        return np.abs(res.output("blade_h[1]")).max() / np.abs(res.output("blade_h[0]")).max()
+
+    text = (MODELS / "cyclic12.toml").read_text()
+    plain = tmp_path / "plain.toml"
+    cut = text.index("[structure]")
+    plain.write_text(text[:cut] + text[text.index("[flow]"):])
+    coupled = run(MODELS / "cyclic12.toml")
+    assert coupled > 5 * run(plain)
