@@ -164,3 +164,24 @@ def test_coupled_rotor_refuses_another_blade_count(cyclic12):
 
     with pytest.raises(ModelError, match="cannot change its blade count"):
         dataclasses.replace(cyclic12[1], n_blades=10, mass_mistuning=np.zeros(10), stiffness_mistuning=np.zeros(10))
+
+
+def test_mistuning_design_and_scatter_of_a_coupled_rotor(fan14):
+    # Design (Crawley & Hall) on the coupled fan at its velocity (tuned p-k margin ≈ -0.013):
+    # the optimum meets ζ̄ in the kernel (1e-6: SLSQP feasibility); p-k on the design buys most
+    # of that margin too — the kernel freezes each mode family at one k, and the disk coupling
+    # spreads the family's frequencies (by up to 17 % here: ΔK̂ ≤ 4·0.02 on K̂ = r_α² = 0.224), so p-k differs by a few 1e-3 (measured
+    # 2.7e-3; the uncoupled design 4e-4); bound 5e-3 as tests/test_mistuning.py's, and the
+    # p-k margin must gain > 0.01 over the tuned rotor's.  A Monte Carlo of scatter around the
+    # design runs on the same coupled kernel; its mean margin lies below the optimum's (eq.92).
+    import cascade_sim.mistuning as mt
+
+    _, r, src = fan14
+    r = r.with_coupling(DiskCoupling.springs(14, [0.02]))
+    kernel = StabilityKernel.from_rotor(r, src)
+    opt = mt.optimal_mistuning(r, src, 0.002, starts=4, kernel=kernel, verify_pk=True)
+    assert opt.margin >= 0.002 - 1e-6
+    assert abs(opt.margin_pk - opt.margin) < 5e-3
+    assert opt.margin_pk > fl.pk(r, src).margin + 0.01
+    mc = mt.montecarlo(r, src, 0.002, 64, base_mass=opt.mass, seed=1, max_seconds=None)
+    assert mc.margin.shape == (64,) and np.mean(mc.margin) < opt.margin

@@ -50,7 +50,7 @@ def mode_table(result) -> str:
 def _vg_k_grid(rotor, u_lo: float, u_hi: float, source=None) -> np.ndarray:
     """The k grid of the V-g (k) method for velocities [u_lo, u_hi], inside the source's range
     (a table is never asked for k outside its data)."""
-    om = rotor.blade_frequencies()
+    om = rotor.assembly_frequencies()  # the blades' own, or the assembly's when coupled structurally
     lo = 0.5 * om.min() * rotor.omega_ref * rotor.semi_chord / u_hi
     hi = 1.5 * om.max() * rotor.omega_ref * rotor.semi_chord / u_lo
     if source is not None:
@@ -95,7 +95,7 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
         if sweep_velocity is not None and "k_max" not in opts and math.isinf(source.k_range()[1]):
             # the fit must cover the reduced frequencies of the lowest velocity of the sweep
             u_min = fl.parse_range(sweep_velocity)[0]
-            om = float(rotor.blade_frequencies().max())
+            om = rotor.max_frequency()
             opts["k_max"] = max(2.0, 3.0 * om * rotor.omega_ref * rotor.semi_chord / u_min)
         evaluate = statespace_evaluator(model, source, method=opts.pop("method", "roger-opt"),
                                         lags=opts.pop("lags", 4), **opts)
@@ -222,7 +222,7 @@ def run_fit(model_path: str, method: str = "roger-opt", lags: int = 4, k_max: fl
             f"{r['steady_vs_trend']:.2e} (of max |Q|)")
     f_valid = rf.valid_frequency(rotor.velocity, rotor.semi_chord) / (2 * np.pi)
     say(f"valid up to k = {rf.k_max:.4g}: {f_valid:.6g} Hz at U = {rotor.velocity:g} m/s "
-        f"(highest blade frequency {rotor.blade_frequencies().max() * rotor.omega_ref / (2 * np.pi):.6g} Hz)")
+        f"(highest blade frequency {rotor.max_frequency() * rotor.omega_ref / (2 * np.pi):.6g} Hz)")
     say(f"{'fit':8s} {'coefficient':12s} {'rms error':>11s} {'max error':>11s}   (normalised by max |k²A| over k)")
     out = {"model": str(model_path), "method": method, "lags": lags, "fits": {},
            "valid_k_max": rf.k_max, "valid_frequency_hz": f_valid, "noise": noise}
