@@ -454,7 +454,7 @@ def vg(rotor: Rotor, source: AeroSource, k: ArrayLike) -> VgResult:
     damping; Ω = Re(z)^(-1/2), g = Im(z)/Re(z) (the damping needed for neutral
     motion), U = Ω ω_R b/k.  Branches are tracked along k by eigenvector
     correlation; the neutral point (g = structural damping, taken as the smallest
-    g of the blade DOFs) is refined by root finding in k.
+    g of the blade DOFs and of a structural coupling's g_c) is refined by root finding in k.
     """
     k = np.sort(np.asarray(k, dtype=float))[::-1]  # descending k = ascending velocity
     if k.size < 2 or np.any(k <= 0):
@@ -478,7 +478,9 @@ def vg(rotor: Rotor, source: AeroSource, k: ArrayLike) -> VgResult:
         Om = np.where(z.real > 0, 1.0 / np.sqrt(np.abs(z.real)), np.nan)
         g = z.imag / z.real
     U = Om * wr * b / k[:, None]
-    gs = float(np.min(rotor.damping))
+    # the k method's neutral point assumes one loss factor on the whole stiffness: with a
+    # structural coupling of another g_c the smallest of them is used (conservative)
+    gs = float(min(np.min(rotor.damping), rotor.coupling.loss_factor if rotor.is_coupled else np.inf))
     res = VgResult(k=k, velocity=U, Omega=Om, g=g, omega_ref=wr, structural_damping=gs)
 
     def branch(kk: float, ref: NDArray) -> tuple[complex, NDArray]:
