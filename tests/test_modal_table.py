@@ -135,3 +135,26 @@ def _write_model(tmp_path, d) -> str:
     p = tmp_path / "model.toml"
     p.write_text("\n".join(lines) + "\n")
     return str(p)
+
+
+def test_strip_source_with_mixed_gust_references_is_tabulated_at_the_leading_edge():
+    # A strip source whose stations refer the gust to different points says "mixed"; its
+    # table must carry one reference: every station's gust at its own leading edge, the same
+    # numbers as the source asked for leading-edge gusts (1e-14: the table's spline in k
+    # returns its knots to rounding).
+    from cascade_sim.aero.strip import StripSource
+    from cascade_sim.aero.theodorsen import TheodorsenAero
+
+    model, rotor, src = _strip_model()
+    st = src.stations
+    secs = [TheodorsenAero(elastic_axis=float(a), gust_reference="leading_edge" if s % 2 else "midchord")
+            for s, a in enumerate(st.elastic_axis)]
+    mixed = StripSource(secs, st, src.semi_chord, src.span)
+    assert mixed.gust_reference == "mixed"
+    beta, k = [0.0, 72.0], np.array([0.1, 0.3, 0.5, 0.7])
+    t = ModalTable.from_source(mixed, beta, k, rotor.semi_chord, rotor.blade.span)
+    assert t.gust_reference == "leading_edge"
+    ref = mixed.k2q(np.deg2rad(beta), k, leading_edge_gust=True)
+    np.testing.assert_allclose(t.k2q(np.deg2rad(beta), k, leading_edge_gust=True), ref, rtol=1e-14, atol=1e-15)
+    # and it differs from the old midchord label's numbers where a station was midchord-referred
+    assert np.abs(mixed.k2q(np.deg2rad(beta), k)[..., -1] - ref[..., -1]).max() > 1e-3

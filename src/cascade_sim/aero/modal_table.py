@@ -115,10 +115,15 @@ class ModalTable:
     def from_source(cls, source, beta_deg: ArrayLike, k: ArrayLike, semi_chord: float, span: float) -> "ModalTable":
         """Tabulate a modal source (e.g. :class:`~cascade_sim.aero.strip.StripSource`) on a grid."""
         b = np.asarray(beta_deg, dtype=float)
-        q = source.k2q(np.deg2rad(b), k)
-        gref = getattr(source, "gust_reference", "midchord")  # a strip source may say "mixed"
-        return cls(b, k, q, semi_chord=semi_chord, span=span,
-                   gust_reference=gref if gref in GUST_REFERENCES else "midchord")
+        gref = getattr(source, "gust_reference", "midchord")
+        if gref not in GUST_REFERENCES:
+            # a strip source whose stations refer the gust to different points ("mixed"): refer
+            # every station's gust to its own leading edge, so the table has one reference
+            q = source.k2q(np.deg2rad(b), k, leading_edge_gust=True)
+            gref = "leading_edge"
+        else:
+            q = source.k2q(np.deg2rad(b), k)
+        return cls(b, k, q, semi_chord=semi_chord, span=span, gust_reference=gref)
 
     def rescaled(self, scale: ArrayLike) -> "ModalTable":
         """The table for modal amplitudes η' = η/scale_p (shapes multiplied by scale): Q' = S Q S, S = diag(scale)."""
