@@ -99,6 +99,8 @@ def test_cosim_converges_first_order(setup):
     print("cosim vs simulate (H, error):", [(h, f"{e:.3e}") for h, e in zip(steps, errs)],
           "ratios", [f"{r:.2f}" for r in ratios], "order", [f"{np.log2(r):.2f}" for r in ratios])
     assert all(1.6 < r < 2.5 for r in ratios)
+    # first order at H = 2e-5 s: measured 7.5e-3 (3.0e-2 at 8e-5, halving with H); the bound
+    # is twice that, so a lost order (the error would stay near 3e-2) or a doubled constant fails
     assert errs[2] < 1.5e-2
 
 
