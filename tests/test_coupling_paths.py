@@ -106,7 +106,7 @@ def test_pk_of_a_tuned_coupled_one_dof_rotor_is_the_scalar_fixed_point_per_wave(
     assert _one_to_one(res.s, np.array(ref)) < 1e-9
 
 
-def test_vg_and_pk_meet_at_the_coupled_flutter_point(fan14):
+def test_vg_fixed_k_and_pk_meet_at_the_coupled_flutter_point(fan14):
     # The fan flutters (issue 3: ζ = -0.0147 at its velocity); torsion springs move the flutter
     # speed.  V-g's neutral point and p-k's are the same equation at ζ = 0: 1e-6 relative (the
     # brentq tolerances of both, ~1e-12, and V-g's branch interpolation of nothing: it is refined).
@@ -118,6 +118,12 @@ def test_vg_and_pk_meet_at_the_coupled_flutter_point(fan14):
     k = np.linspace(1.0, 4.0, 80)  # k = ωb/U of the torsion family at 40-120 m/s
     vg = fl.vg(r, src, k)
     assert vg.flutter_velocity == pytest.approx(sw.flutter_velocity, rel=1e-6)
+    # fixed-k (eq.63) at the flutter mode's own k has the same neutral root: at ζ = 0 Ω is real,
+    # (Re Ω)² = Ω² and eq.63 is p-k's equation (1e-8: p-k's k tolerance 1e-10, Brent's on U 1e-12)
+    rf = sw.flutter_result
+    i = rf.least_stable
+    fk = fl.fixed_k(r.with_flow(velocity=sw.flutter_velocity), src, k=float(rf.k[i]))
+    assert np.min(np.abs(fk.Omega - rf.Omega[i])) < 1e-8 * abs(rf.Omega[i])
     u0 = fl.sweep(fan14[1], src, U, "pk").flutter_velocity
     assert abs(sw.flutter_velocity / u0 - 1) > 0.01  # the coupling matters
 

@@ -193,3 +193,24 @@ def test_model_file_errors_name_the_model_key(tmp_path):
     d["structure"]["loss_factor"] = 1.5
     with pytest.raises(ModelError, match=r"m.toml: \[structure.loss_factor\] value 1.5"):
         model_from_dict(copy.deepcopy(d), file="m.toml")
+
+
+def test_links_match_the_hand_assembled_strain_energy():
+    # ½ Σ_i Δ_iᵀ k Δ_i with Δ_i = A q_{i+1} − B q_i assembled blade by blade (independent of the
+    # travelling-wave formula): K_{i+1,i+1} += AᵀkA, K_ii += BᵀkB, K_{i+1,i} −= AᵀkB, K_{i,i+1} −= BᵀkA.
+    # 1e-13: DFT rounding of O(1) blocks.  N = 5 and N = 2 (both links join the same pair).
+    k = np.array([[2.0, 0.3], [0.3, 1.0]])
+    A = np.array([[1.0, 0.0], [0.2, 0.5]])
+    B = np.array([[0.0, 0.4], [0.1, 1.0]])
+    for n in (5, 2):
+        c = DiskCoupling.links(n, k, A, B)
+        K = c.blade_matrices(hysteretic=False)[1]
+        hand = np.zeros((2 * n, 2 * n))
+        for i in range(n):
+            j = (i + 1) % n
+            sl_i, sl_j = slice(2 * i, 2 * i + 2), slice(2 * j, 2 * j + 2)
+            hand[sl_j, sl_j] += A.T @ k @ A
+            hand[sl_i, sl_i] += B.T @ k @ B
+            hand[sl_j, sl_i] -= A.T @ k @ B
+            hand[sl_i, sl_j] -= B.T @ k @ A
+        assert np.abs(K - hand).max() < 1e-13 * np.abs(hand).max()
