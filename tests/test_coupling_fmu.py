@@ -16,7 +16,9 @@ from cascade_sim.rotor import Rotor  # noqa: E402
 from cascade_sim.statespace import fit_rotor_aero, rotor_statespace  # noqa: E402
 
 from conftest import base_dict, unzip  # noqa: E402
-from test_fmu_rotor import DT, FIT, NT, RTOL_CS, STEP, cosim, grid_input, rel_err_per_kind  # noqa: E402
+from test_fmu_rotor import DT, FIT, RTOL_CS, STEP, cosim, grid_input, rel_err_per_kind  # noqa: E402
+
+NT = 201  # 0.2 s (test_fmu_rotor's 0.5 s; the coupling changes nothing in the FMU's stepping)
 
 
 @pytest.fixture(scope="module")
