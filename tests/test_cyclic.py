@@ -214,3 +214,52 @@ def test_links_match_the_hand_assembled_strain_energy():
             hand[sl_j, sl_i] -= A.T @ k @ B
             hand[sl_i, sl_j] -= B.T @ k @ A
         assert np.abs(K - hand).max() < 1e-13 * np.abs(hand).max()
+
+
+def _write_stations(path, om, sh, blade):
+    """The blade parts as plunge/pitch at the blade's stations (the station variant of the format)."""
+    st = blade.stations
+    q = sh / np.asarray(blade.si_scale)[None, :, None]  # nondimensional coordinates per mode
+    uh, ua = st.h[None] @ q, st.alpha[None] @ q  # (n_nd, S, P)
+    lines = ["nodal_diameter,mode,frequency,station,h_cos,h_sin,alpha_cos,alpha_sin"]
+    for n in range(sh.shape[0]):
+        for m in range(sh.shape[2]):
+            for s in range(st.n_stations):
+                lines.append(f"{n},{m + 1},{om[n, m] / (2 * np.pi):.17g},{s + 1},{uh[n, s, m].real:.17g},"
+                             f"{uh[n, s, m].imag:.17g},{ua[n, s, m].real:.17g},{ua[n, s, m].imag:.17g}")
+    path.write_text("\n".join(lines) + "\n")
+    return lines
+
+
+def test_modes_given_at_the_stations_are_projected(tmp_path):
+    # The beam ring's modes written as h, α at the 11 stations: the projection onto the blade's
+    # 4 modes is exact (their shapes are the blade's own), so the rotor is the lumped one (1e-10,
+    # as the coordinate variant); a blade part off the modes' span, and a wrong station count,
+    # are refused.
+    import dataclasses
+
+    from cascade_sim.config_blade import parse_coupling
+
+    m, lumped, _ = _beam_ring(tmp_path)
+    om, sh = assembly_modes(lumped.blade, lumped.coupling)
+    path = tmp_path / "st.csv"
+    lines = _write_stations(path, om, sh, lumped.blade)
+    spec = parse_coupling({"structure": {"model": "cyclic_modes", "file": str(path)}}, 7, 4, "x.toml", None)
+    r = Rotor.from_model(dataclasses.replace(m, coupling=spec))
+    assert np.allclose(_eig(r), _eig(lumped), rtol=1e-10, atol=0)
+    # a 30 % pitch error at the mid station of ND 2, mode 3: no combination of the blade's modes
+    bad = []
+    for ln in lines:
+        f = ln.split(",")
+        if f[:2] == ["2", "3"] and f[3] == "6":
+            f[6] = repr(1.3 * float(f[6]) + 0.05)
+        bad.append(",".join(f))
+    path.write_text("\n".join(bad) + "\n")
+    spec = parse_coupling({"structure": {"model": "cyclic_modes", "file": str(path)}}, 7, 4, "x.toml", None)
+    with pytest.raises(ModelError, match=r"nodal diameter 2, mode 3: .* not a combination"):
+        Rotor.from_model(dataclasses.replace(m, coupling=spec))
+    # 10 stations in the file, 11 on the blade
+    path.write_text("\n".join(ln for ln in lines if ln.split(",")[3] != "11") + "\n")
+    spec = parse_coupling({"structure": {"model": "cyclic_modes", "file": str(path)}}, 7, 4, "x.toml", None)
+    with pytest.raises(ModelError, match=r"st.csv: \[structure.file\] the modes are given at 10 stations"):
+        Rotor.from_model(dataclasses.replace(m, coupling=spec))

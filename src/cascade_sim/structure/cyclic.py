@@ -35,6 +35,14 @@ File format (CSV, a header line, ``#`` comments; one row per mode and blade coor
   (m and rad for the section, per unit span; the blade's modal amplitudes otherwise,
   scaled as cascade_sim scales them: modal mass m_R b_R² L_R).
 
+**At the stations** (a spanwise blade, instead of ``coordinate``, ``cos``, ``sin``): the
+columns ``station`` (1 … S, the model's ``[stations]`` in order), ``h_cos``, ``h_sin`` (m,
+down), ``alpha_cos``, ``alpha_sin`` (rad, nose up) — the blade part's plunge and pitch at
+each station in the cosine and sine mode.  It is projected onto the blade's P modes by
+least squares over the strips (h/b_s and α, weights Δr_s: q̂ = argmin Σ_s Δr_s(|Ψ_h q − u_h|²/b_s²
++ |Ψ_α q − u_α|²)); a blade part off their span by more than 1 % (relative residual) is
+refused: the blade's P modes do not represent that assembly mode.
+
 Example: ``models/tables/cyclic_modes_section12.csv`` made by
 ``models/tables/make_cyclic_modes.py`` from a lumped spring-coupled ring.
 
@@ -53,8 +61,8 @@ factors on K̂_b and ``[structure] loss_factor`` on ΔK.  Checks: the NDs and mo
 complete, the blade parts of each ND span the P coordinates (Φ̂_n well conditioned:
 they are then orthogonal in M_eff by construction, Φ̂ᴴ M_eff Φ̂ = I), s = 0 at n = 0
 and N/2, every standing pair is real (finite c, s; one frequency and modal mass per
-pair), frequencies positive.  Disk DOFs per sector and shapes given at the stations
-are not supported (project them onto the blade's coordinates first).
+pair), frequencies positive.  Shapes given at the stations are projected ("At the
+stations"); disk DOFs per sector are not supported (only the blade part enters).
 """
 
 from __future__ import annotations
@@ -68,6 +76,8 @@ from numpy.typing import NDArray
 from ..errors import ModelError
 
 COLUMNS = ("nodal_diameter", "mode", "frequency", "coordinate", "cos", "sin")
+STATION_COLUMNS = ("nodal_diameter", "mode", "frequency", "station", "h_cos", "h_sin", "alpha_cos", "alpha_sin")
+PROJECTION_TOL = 1e-2  # relative residual of a blade part at the stations off the span of the blade's modes
 MASS_ROUNDING = 1e-12  # |ΔM̂| below this × |M̂_b|: the rounding of Φ̂^{-H}Φ̂^{-1} (~1e-15 for cond Φ̂ ~ 10), no mass
 MAX_CONDITION = 1e10  # Φ̂_n more singular than this: its modes do not span the blade's coordinates
 
@@ -89,11 +99,19 @@ class CyclicModes:
 
     n_blades: int
     omega: NDArray[np.float64]
-    shapes: NDArray[np.complex128]
+    shapes: NDArray[np.complex128] | None
+    station_shapes: NDArray[np.complex128] | None = None  # (⌊N/2⌋+1, 2S, P): h (m) then α (rad) rows
 
     def __post_init__(self) -> None:
         n_nd = self.n_blades // 2 + 1
-        om, ph = np.asarray(self.omega), np.asarray(self.shapes)
+        om = np.asarray(self.omega)
+        if self.shapes is None:
+            st = np.asarray(self.station_shapes)
+            if om.ndim != 2 or st.ndim != 3 or st.shape[0] != n_nd or om.shape[0] != n_nd or st.shape[2] != om.shape[1]:
+                raise ModelError(f"cyclic modes at stations: expected {n_nd} nodal diameters, got frequencies "
+                                 f"{om.shape} and station shapes {st.shape}")
+            return
+        ph = np.asarray(self.shapes)
         if om.ndim != 2 or om.shape[0] != n_nd or ph.shape != (n_nd, om.shape[1], om.shape[1]):
             raise ModelError(f"cyclic modes of {self.n_blades} blades need {n_nd} nodal diameters of P modes with "
                              f"P×P blade parts, got frequencies {om.shape} and shapes {ph.shape}")
@@ -102,7 +120,7 @@ class CyclicModes:
 
 
 def _fail(path, msg: str) -> ModelError:
-    return ModelError(msg, file=str(path), key="structure.file")
+    return ModelError(msg, file=None if path is None else str(path), key="structure.file")
 
 
 def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicModes:
@@ -115,19 +133,22 @@ def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicMode
     except (ValueError, OSError) as exc:
         raise _fail(path, f"not a readable CSV table ({exc})") from None
     names = tab.dtype.names or ()
-    missing = [c for c in COLUMNS if c not in names]
+    part = "station" if "station" in names else "coordinate"
+    need = STATION_COLUMNS if part == "station" else COLUMNS
+    missing = [c for c in need if c not in names]
     if missing:
-        raise _fail(path, f"missing column(s) {missing} (expected {', '.join(COLUMNS)}[, modal_mass])")
-    extra = [c for c in names if c not in COLUMNS + ("modal_mass",)]
+        raise _fail(path, f"missing column(s) {missing} (expected {', '.join(need)}[, modal_mass])")
+    extra = [c for c in names if c not in need + ("modal_mass",)]
     if extra:
-        raise _fail(path, f"unknown column(s) {extra} (expected {', '.join(COLUMNS)}[, modal_mass])")
+        raise _fail(path, f"unknown column(s) {extra} (expected {', '.join(need)}[, modal_mass])")
     cols = {c: np.atleast_1d(np.asarray(tab[c], dtype=float)) for c in names}
     mm = cols.get("modal_mass", np.ones_like(cols["frequency"]))
     for c, v in list(cols.items()) + [("modal_mass", mm)]:
         bad = ~np.isfinite(v)
         if np.any(bad):
             raise _fail(path, f"column {c!r}, row {int(np.argmax(bad)) + 1}: not a finite number")
-    for c, hi in (("nodal_diameter", n_blades // 2), ("mode", n_dof), ("coordinate", n_dof)):
+    n_part = n_dof if part == "coordinate" else int(max(1.0, np.max(cols["station"])))
+    for c, hi in (("nodal_diameter", n_blades // 2), ("mode", n_dof), (part, n_part)):
         v = cols[c]
         bad = (v != np.round(v)) | (v < (0 if c == "nodal_diameter" else 1)) | (v > hi)
         if np.any(bad):
@@ -137,16 +158,21 @@ def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicMode
     if np.any(cols["frequency"] <= 0) or np.any(mm <= 0):
         raise _fail(path, "frequencies (Hz) and modal masses must be > 0")
     n_nd = n_blades // 2 + 1
-    idx = (cols["nodal_diameter"].astype(int), cols["mode"].astype(int) - 1, cols["coordinate"].astype(int) - 1)
-    count = np.zeros((n_nd, n_dof, n_dof), int)
+    idx = (cols["nodal_diameter"].astype(int), cols["mode"].astype(int) - 1, cols[part].astype(int) - 1)
+    count = np.zeros((n_nd, n_dof, n_part), int)
     np.add.at(count, idx, 1)
     if np.any(count != 1):
         n, m, p = np.argwhere(count != 1)[0]
-        raise _fail(path, f"nodal diameter {n}, mode {m + 1}, coordinate {p + 1} appears {count[n, m, p]} times; "
+        raise _fail(path, f"nodal diameter {n}, mode {m + 1}, {part} {p + 1} appears {count[n, m, p]} times; "
                           f"expected once: every nodal diameter 0..{n_nd - 1} needs exactly P = {n_dof} modes "
-                          f"(the blade's coordinates) with all {n_dof} coordinates (completeness)")
-    shapes = np.zeros((n_nd, n_dof, n_dof), complex)  # [n, coordinate, mode]
-    shapes[idx[0], idx[2], idx[1]] = cols["cos"] + 1j * cols["sin"]
+                          f"(the blade's coordinates) with all {n_part} {part}s (completeness)")
+    if part == "coordinate":
+        shapes = np.zeros((n_nd, n_dof, n_dof), complex)  # [n, coordinate, mode]
+        shapes[idx[0], idx[2], idx[1]] = cols["cos"] + 1j * cols["sin"]
+    else:
+        shapes = np.zeros((n_nd, 2 * n_part, n_dof), complex)  # [n, h rows then α rows, mode]
+        shapes[idx[0], idx[2], idx[1]] = cols["h_cos"] + 1j * cols["h_sin"]
+        shapes[idx[0], n_part + idx[2], idx[1]] = cols["alpha_cos"] + 1j * cols["alpha_sin"]
     freq = np.full((n_nd, n_dof), np.nan)
     mass = np.full((n_nd, n_dof), np.nan)
     for name, store, v in (("frequency", freq, cols["frequency"]), ("modal_mass", mass, mm)):
@@ -158,17 +184,51 @@ def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicMode
                               f"{idx[0][i]}, mode {idx[1][i] + 1} ({back[i]!r}); give one value per mode")
     for n in {0, n_blades / 2} & set(range(n_nd)):
         n = int(n)
-        scale = np.abs(shapes[n]).max()
-        if np.abs(shapes[n].imag).max() > 1e-9 * scale:
+        scale = np.abs(shapes[n]).max(axis=0, keepdims=True)  # per mode
+        if np.any(np.abs(shapes[n].imag) > 1e-9 * scale):
             raise _fail(path, f"nodal diameter {n}: a mode has a nonzero 'sin' part; at n = 0 and n = N/2 the "
                               "modes are single real standing modes (sin = 0)")
         shapes[n] = shapes[n].real
-    for n in range(n_nd):
+    shapes = shapes / np.sqrt(mass)[:, None, :]
+    if part == "station":
+        return CyclicModes(n_blades=int(n_blades), omega=2 * np.pi * freq, shapes=None, station_shapes=shapes)
+    _check_span(path, shapes)
+    return CyclicModes(n_blades=int(n_blades), omega=2 * np.pi * freq, shapes=shapes)
+
+
+def _check_span(path, shapes: NDArray) -> None:
+    n_dof = shapes.shape[1]
+    for n in range(shapes.shape[0]):
         if np.linalg.cond(shapes[n]) > MAX_CONDITION:
             raise _fail(path, f"nodal diameter {n}: the blade parts of its {n_dof} modes are linearly dependent "
                               f"(condition number {np.linalg.cond(shapes[n]):.3g} > {MAX_CONDITION:g}); they must "
                               "span the blade's coordinates (one mode per coordinate, none repeated)")
-    return CyclicModes(n_blades=int(n_blades), omega=2 * np.pi * freq, shapes=shapes / np.sqrt(mass)[:, None, :])
+
+
+def blade_parts(modes: CyclicModes, blade, file: str | None = None) -> NDArray[np.complex128]:
+    """The blade parts (⌊N/2⌋+1, P, P) in SI blade coordinates: as given, or projected from the
+    stations (module docstring, "At the stations"), with the projection's checks."""
+    if modes.shapes is not None:
+        return np.asarray(modes.shapes)
+    st = blade.stations
+    U = np.asarray(modes.station_shapes)
+    S = st.n_stations
+    if U.shape[1] != 2 * S:
+        raise _fail(file, f"the modes are given at {U.shape[1] // 2} stations, the blade has {S} ([stations])")
+    w = np.sqrt(np.concatenate([st.width / st.semi_chord**2, st.width]))  # h/b_s and α, strip widths
+    psi = np.vstack([st.h, st.alpha]) * w[:, None]  # (2S, P) per nondimensional coordinate
+    Uw = U * w[None, :, None]
+    q, *_ = np.linalg.lstsq(psi.astype(complex), np.moveaxis(Uw, 0, 1).reshape(2 * S, -1), rcond=None)
+    q = np.moveaxis(q.reshape(blade.n_dof, U.shape[0], -1), 1, 0)  # (n_nd, P coordinate, P mode)
+    res = np.linalg.norm(psi[None] @ q - Uw, axis=1) / np.linalg.norm(Uw, axis=1)  # (n_nd, P modes)
+    if np.any(res > PROJECTION_TOL):
+        n, m = np.unravel_index(int(np.argmax(res)), res.shape)
+        raise _fail(file, f"nodal diameter {n}, mode {m + 1}: its blade part at the stations is not a "
+                          f"combination of the blade's {blade.n_dof} modes (projection residual {res[n, m]:.3g} > "
+                          f"{PROJECTION_TOL:g}); keep more blade modes or give the blade coordinates")
+    shapes = np.asarray(blade.si_scale, float)[None, :, None] * q
+    _check_span(file, shapes)
+    return shapes
 
 
 def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
@@ -185,11 +245,11 @@ def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
     from .coupling import DiskCoupling
 
     N, P = modes.n_blades, blade.n_dof
-    if modes.shapes.shape[1] != P:
+    if modes.shapes is not None and modes.shapes.shape[1] != P:
         raise ModelError(f"the cyclic modes have {modes.shapes.shape[1]} blade coordinates, the blade {P}",
                          key="structure.file")
     unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
-    phi = modes.shapes / np.asarray(blade.si_scale, float)[None, :, None] * np.sqrt(unit)
+    phi = blade_parts(modes, blade) / np.asarray(blade.si_scale, float)[None, :, None] * np.sqrt(unit)
     inv = np.linalg.inv(phi)  # (n_nd, P, P)
     om2 = (modes.omega / blade.omega_ref) ** 2
     m_eff = np.conj(np.swapaxes(inv, 1, 2)) @ inv
