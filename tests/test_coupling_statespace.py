@@ -20,7 +20,7 @@ from cascade_sim import flutter as fl
 from cascade_sim import statespace as ss
 from cascade_sim.aero import make_source
 from cascade_sim.config import load_model, model_from_dict
-from cascade_sim.march import make_marcher, march
+from cascade_sim.march import make_marcher
 from cascade_sim.rotor import Rotor
 from cascade_sim.structure.coupling import DiskCoupling
 
@@ -159,7 +159,7 @@ def test_march_of_a_coupled_rotor_equals_control_forced_response(tuned):
     U = np.zeros((sys.ninputs, nt))
     U[list(sys.input_labels).index("force_h[0]")] = 50.0 * np.sin(2 * np.pi * 140.0 * T) * (T < 4e-3)
     mar = make_marcher(sys, dt, "foh", r.n_blades)
-    assert mar.path == ("travelling-wave" if tuned else mar.path)
+    assert (mar.path == "travelling-wave") == tuned  # the mistuned rotor: LinearMarcher (modal or Schur)
     y, _ = mar.run(U, return_states=False)
     ref = ct.forced_response(sys, T, U).outputs
     assert np.abs(y - ref).max() <= 1e-8 * np.abs(ref).max()
