@@ -1,3 +1,78 @@
-"""cascade_sim: time-domain aeroelastic simulation of tuned and mistuned rotors."""
+"""cascade_sim: time-domain aeroelastic simulation of tuned and mistuned rotors.
+
+The Python API, one namespace as the command line is one command::
+
+    import cascade_sim as cs
+    res = cs.flutter("models/fan14.toml", method="pk", sweep_velocity="20:300:5")
+    res.flutter_velocity, res.to_json(), res.plot("out")
+
+Every name of :data:`__all__` is loaded on first use (``import cascade_sim`` stays light for
+the command line).  To add a name: one line in :data:`_API` (name -> module).
+
+``cs.flutter`` is both the analysis function (:func:`cascade_sim.api.flutter`) and the
+module :mod:`cascade_sim.flutter` (``from cascade_sim import flutter as fl; fl.pk(...)``):
+the module is callable, a call being the API function.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import types
 
 __version__ = "0.1.0"
+
+#: the public API: name -> module defining it (one line per name)
+_API: dict[str, str] = {
+    "Result": "api",
+    "Built": "api",
+    "load_model": "api",
+    "load_scenario": "api",
+    "build": "api",
+    "flutter": "api",
+    "fit": "api",
+    "rotor_statespace": "api",
+    "aero_table": "api_run",
+    "simulate": "api_run",
+    "export_fmu": "api_run",
+    "campbell": "api_run",
+    "mistune": "api_mistuning",
+    "montecarlo": "api_mistuning",
+}
+
+__all__ = list(_API)
+
+
+class _CallableFlutterModule(types.ModuleType):
+    """:mod:`cascade_sim.flutter`, callable as :func:`cascade_sim.api.flutter`."""
+
+    def __call__(self, *args, **kwargs):
+        from .api import flutter
+
+        return flutter(*args, **kwargs)
+
+
+class _Package(types.ModuleType):
+    """The package module: makes the submodule ``flutter`` callable when it is imported."""
+
+    def __setattr__(self, name, value):
+        if name == "flutter" and type(value) is types.ModuleType:
+            value.__class__ = _CallableFlutterModule
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __getattr__(name: str):
+    if name == "flutter":  # the module (callable): importing it sets the attribute
+        return importlib.import_module(f"{__name__}.flutter")
+    if name in _API:
+        value = getattr(importlib.import_module(f"{__name__}.{_API[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -12,7 +12,6 @@ summary (which lists every file with its SHA-256) last (:class:`~cascade_sim.io_
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -21,8 +20,10 @@ import numpy as np
 
 from . import __version__
 from . import limits
-from .errors import AeroError, AnalysisError, CascadeSimError, OptionError
-from .io_utils import ResultFolder, check_output_dir, check_output_file, printer, progress_bar, write_json
+from .api import check_sweep, mode_table  # noqa: F401  (re-exported: the commands' helpers)
+from .api_run import parse_k  # noqa: F401
+from .errors import CascadeSimError, OptionError
+from .io_utils import check_output_dir, check_output_file, printer
 
 DESCRIPTION = """cascade-sim: time-domain aeroelastic simulation of tuned and mistuned rotors.
 
@@ -30,387 +31,83 @@ Errors in the input are printed as one line naming the file and the key (or the
 option), and the command exits with status 2; an interrupted command exits 130."""
 
 
-# ---------------------------------------------------------------------------- helpers
-def mode_table(result) -> str:
-    """A readable table of modes sorted by frequency."""
-    idx = np.argsort(result.frequency_hz)
-    lines = [f"{'mode':>4}  {'freq (Hz)':>12}  {'damping ζ':>12}  {'Re s':>12}  {'Im s':>12}"]
-    least = result.least_stable
-    for j, i in enumerate(idx):
-        s = result.s[i]
-        mark = "  <- least stable" if i == least else ""
-        lines.append(f"{j:4d}  {result.frequency_hz[i]:12.6g}  {result.damping_ratio[i]:12.5g}  "
-                     f"{s.real:12.5g}  {s.imag:12.6g}{mark}")
-    c = result.centroid
-    lines.append(f"centroid ⟨s⟩ = {c.real:.6g} {c.imag:+.6g}j   margin min ζ = {result.margin:.6g}")
-    return "\n".join(lines)
-
-
-# ---------------------------------------------------------------------------- flutter
-def _vg_k_grid(rotor, u_lo: float, u_hi: float, source=None) -> np.ndarray:
-    """The k grid of the V-g (k) method for velocities [u_lo, u_hi], inside the source's range
-    (a table is never asked for k outside its data)."""
-    om = rotor.blade_frequencies()
-    lo = 0.5 * om.min() * rotor.omega_ref * rotor.semi_chord / u_hi
-    hi = 1.5 * om.max() * rotor.omega_ref * rotor.semi_chord / u_lo
-    if source is not None:
-        k_lo, k_hi = source.k_range()
-        lo, hi = max(lo, k_lo, 1e-9), min(hi, k_hi)
-        if lo >= hi:
-            raise AnalysisError(f"the V-g method needs k from {lo:.4g} to {hi:.4g} for these velocities, "
-                                f"outside the aerodynamic data ([{k_lo:.4g}, {k_hi:.4g}])")
-    return np.geomspace(lo, hi, 400)
+# ---------------------------------------------------------------------------- commands
+# Each command is one call of the Python API (cascade_sim.api*): the API prints the report
+# as it computes (verbose = not quiet); here only the files are written and listed.
+def _wrote(say, paths) -> None:
+    for p in paths:
+        say(f"wrote {p}")
 
 
 def run_flutter(model_path: str, method: str = "pk", velocity: float | None = None,
                 sweep_velocity: str | None = None, coordinates: str = "blade",
                 json_path: str | None = None, plot_dir: str | None = None, quiet: bool = False,
                 fit_options: dict | None = None) -> dict:
-    """Flutter analysis of a model file; prints a table and returns the JSON dict."""
-    from . import flutter as fl
-    from .aero import make_source
-    from .config import load_model
-    from .rotor import Rotor
+    """``cascade-sim flutter``: :func:`cascade_sim.api.flutter`, its JSON and plots; returns the JSON dict."""
+    from .api import flutter
 
-    model = load_model(model_path)
-    if velocity is not None:
-        limits.check_velocity(velocity, model, "--velocity: ")
-        model = model.with_flow(velocity=velocity)
-    if sweep_velocity is not None:
-        check_sweep(sweep_velocity, model)
-    if method == "tuned" and not model.is_tuned:
-        raise OptionError(f"--method: 'tuned' needs a tuned rotor, but {model_path} has [mistuning]; "
-                          "use fixed-k, pk or fit")
-    rotor = Rotor.from_model(model)
-    source = make_source(model)
+    res = flutter(model_path, method, velocity, sweep_velocity, coordinates, fit_options=fit_options,
+                  verbose=not quiet)
     say = printer(quiet)
-    say(f"{model.name}: N = {rotor.n_blades}, DOFs {list(rotor.dofs)}, μ = {rotor.mass_ratio:.5g}, "
-        f"ω_R = {rotor.omega_ref / (2 * np.pi):.5g} Hz, aero = {model.aero.model}, method = {method}")
-    plots: list[Path] = []
-    evaluate = None
-    if method == "statespace":
-        from .statespace import statespace_evaluator
-
-        opts = dict(fit_options or {})
-        if sweep_velocity is not None and "k_max" not in opts and math.isinf(source.k_range()[1]):
-            # the fit must cover the reduced frequencies of the lowest velocity of the sweep
-            u_min = fl.parse_range(sweep_velocity)[0]
-            om = float(rotor.blade_frequencies().max())
-            opts["k_max"] = max(2.0, 3.0 * om * rotor.omega_ref * rotor.semi_chord / u_min)
-        evaluate = statespace_evaluator(model, source, method=opts.pop("method", "roger-opt"),
-                                        lags=opts.pop("lags", 4), **opts)
-        say(f"state-space model: {evaluate.fit.summary()}")
-    if method == "vg":
-        if sweep_velocity is not None:
-            U = fl.parse_range(sweep_velocity)
-            lo, hi = U[0], U[-1]
-        else:
-            lo, hi = 0.3 * rotor.velocity, 3.0 * rotor.velocity
-        res = fl.vg(rotor, source, _vg_k_grid(rotor, lo, hi, source))
-        out = res.to_dict()
-        out["velocity"] = rotor.velocity if sweep_velocity is None else None
-        if res.flutter_velocity is not None:
-            say(f"k method neutral point: U = {res.flutter_velocity:.8g} m/s, f = {res.flutter_frequency_hz:.6g} Hz, "
-                f"k = {res.flutter_k:.6g}")
-        else:
-            say("k method: no neutral point on the k grid")
-        at = fl.vg_at_velocity(res, res.flutter_velocity or rotor.velocity)
-        if at is not None:
-            out["modes"] = at.to_dict()["modes"]
-            out["centroid"] = at.to_dict()["centroid"]
-        if plot_dir:
-            from .plots import vg_plots
-
-            plots += vg_plots(res, Path(plot_dir))
-    elif sweep_velocity is not None:
-        U = fl.parse_range(sweep_velocity)
-        sw = fl.sweep(rotor, source, U, method, evaluate=evaluate,
-                      progress=progress_bar("sweep", quiet))
-        out = sw.to_dict()
-        if sw.flutter_velocity is not None:
-            if getattr(sw, "instability", None) == "divergence":
-                say(f"static divergence: U = {sw.flutter_velocity:.8g} m/s (a real root, 0 Hz)")
-            else:
-                say(f"flutter: U = {sw.flutter_velocity:.8g} m/s, f = {sw.flutter_frequency_hz:.6g} Hz")
-            say(mode_table(sw.flutter_result))
-        elif sw.unstable_at_start:
-            say(f"unstable already at the start of the sweep, U = {U[0]:g} m/s (least damping ratio "
-                f"{sw.results[0].margin:.5g}): the flutter speed is below it; start the sweep lower")
-            say(mode_table(sw.results[0]))
-        else:
-            say(f"no flutter between {U[0]:g} and {U[-1]:g} m/s; least damping ratio {sw.damping_ratio.min():.5g}")
-            say(mode_table(sw.results[-1]))
-        if plot_dir:
-            from .plots import sweep_plots
-
-            plots += sweep_plots(sw, Path(plot_dir), stem=f"{model.name}_{method}")
-    else:
-        res = evaluate(rotor) if evaluate else fl.analyse(rotor, source, method, coordinates=coordinates)
-        out = res.to_dict()
-        out["flutter_velocity"] = None
-        out["flutter_frequency_hz"] = None
-        say(f"U = {rotor.velocity:g} m/s, k_R = {rotor.k_ref:.5g}")
-        say(mode_table(res))
-        if plot_dir:
-            from .plots import s_plane
-
-            plots.append(s_plane(res, Path(plot_dir) / f"{model.name}_{method}_s_plane.png"))
-    out["method"] = method
-    out["model"] = str(model_path)
+    plots = res.plot(plot_dir) if plot_dir else []
     if json_path:
-        write_json(Path(json_path), out)
+        res.to_json(json_path)
         say(f"wrote {json_path}")
-    for p in plots:
-        say(f"wrote {p}")
-    return out
-
-
-def check_sweep(text: str, model) -> None:
-    """``--sweep-velocity START:STOP:STEP``: the number of velocities (at most
-    :data:`~cascade_sim.limits.MAX_SWEEP_POINTS`) and the lowest one (the blades' reduced
-    frequency must stay in range) are checked before anything is computed."""
-    try:
-        a, b, c = (float(x) for x in text.split(":"))
-    except ValueError:
-        raise OptionError(f"--sweep-velocity: expected START:STOP:STEP (m/s), got {text!r}") from None
-    if not all(np.isfinite([a, b, c])) or not (c > 0 and b > a > 0):
-        raise OptionError(f"--sweep-velocity: expected finite 0 < START < STOP and STEP > 0, got {text!r}")
-    n = (b - a) / c + 1
-    if n > limits.MAX_SWEEP_POINTS:
-        raise OptionError(f"--sweep-velocity: {n:.4g} velocities, more than the limit of "
-                          f"{limits.MAX_SWEEP_POINTS}; use a larger STEP (at least {(b - a) / (limits.MAX_SWEEP_POINTS - 1):.4g})")
-    limits.check_velocity(a, model, "--sweep-velocity: START ")
-    limits.check_velocity(b, model, "--sweep-velocity: STOP ")
+    _wrote(say, plots)
+    return res.data
 
 
 def run_fit(model_path: str, method: str = "roger-opt", lags: int = 4, k_max: float | None = None,
             plot_dir: str | None = None, json_path: str | None = None, quiet: bool = False,
             steady: str = "auto", noise: float | None = None) -> dict:
-    """Rational fit of a model's aerodynamics: what it was fitted on, the error table, the
-    state count, plots of fit vs data."""
-    from .aero import make_source
-    from .config import load_model
-    from .rotor import Rotor
-    from .statespace import fit_rotor_aero, rotor_aero_data
+    """``cascade-sim fit``: :func:`cascade_sim.api.fit`, its plots and JSON; returns the JSON dict."""
+    from .api import fit
 
+    res = fit(model_path, method, lags, k_max, steady=steady, noise=noise, verbose=not quiet)
     say = printer(quiet)
-    model = load_model(model_path)
-    if k_max is not None:
-        try:
-            limits.check_fit_k_max(k_max, model, str(model_path), "fit.k_max")
-        except CascadeSimError as exc:
-            raise OptionError(f"--k-max: {str(exc).split('] ', 1)[-1]}") from None
-    rotor = Rotor.from_model(model)
-    source = make_source(model)
-    rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise)
-    rep = rf.report()
-    sym = {"bending": "h", "torsion": "α"}
-    if rotor.blade.kind == "section":
-        rows = ["h", "α"]
-    else:  # a spanwise blade: rows and columns are its modes
-        rows = [f"{p + 1}," for p in range(rotor.n_dof)]
-    cols = [sym.get(d, d[4:]) for d in rotor.dofs]
-    say(f"{model.name}: {rotor.n_blades} blades, DOFs {list(rotor.dofs)}, method {method}, {lags} lags")
-    steady_text = {"source": "from the source", "table": "the table's k = 0 row",
-                   "keys": "the [aero] steady keys", "free": "left to the fit (A0 free)",
-                   "continued": "the fit's continuation of the data, zero steady plunge force",
-                   "extrapolated": "extrapolated (quadratic trend of the lowest 4 points of each L_r)"}
-    for part in ("motion", "gust"):
-        r = rep[part]
-        say(f"{part:8s} data k ∈ [{r['k_data'][0]:.4g}, {r['k_data'][1]:.4g}]; k = 0: "
-            f"{steady_text[r['steady']]}; model k = 0 vs trend of the lowest points: "
-            f"{r['steady_vs_trend']:.2e} (of max |Q|)")
-    f_valid = rf.valid_frequency(rotor.velocity, rotor.semi_chord) / (2 * np.pi)
-    say(f"valid up to k = {rf.k_max:.4g}: {f_valid:.6g} Hz at U = {rotor.velocity:g} m/s "
-        f"(highest blade frequency {rotor.blade_frequencies().max() * rotor.omega_ref / (2 * np.pi):.6g} Hz)")
-    say(f"{'fit':8s} {'coefficient':12s} {'rms error':>11s} {'max error':>11s}   (normalised by max |k²A| over k)")
-    out = {"model": str(model_path), "method": method, "lags": lags, "fits": {},
-           "valid_k_max": rf.k_max, "valid_frequency_hz": f_valid, "noise": noise}
-    for part, f, cnames in (("motion", rf.motion, cols), ("gust", rf.gust, ["w"])):
-        entry = {"k": f.k.tolist(), "coefficients": {}, **rep[part]}
-        for i, r in enumerate(rows):
-            for j, c in enumerate(cnames):
-                name = f"Q_{r}{c}"
-                rms = float(np.sqrt(np.mean(f.norm_error[:, :, i, j] ** 2)))
-                mx = float(f.norm_error[:, :, i, j].max())
-                entry["coefficients"][name] = {"rms_norm": rms, "max_norm": mx}
-                say(f"{part:8s} {name:12s} {rms:11.3e} {mx:11.3e}")
-        out["fits"][part] = entry
-        if noise:
-            say(f"{part:8s} rms residual / noise level = {rep[part]['rms_over_noise']:.3g} "
-                "(about 1 or below: the fit is at the noise floor)")
-    out["states_per_blade"] = rf.n_lag_states
-    out["states_total"] = rotor.n_blades * (2 * rotor.n_dof + rf.n_lag_states)
-    say(f"lag states per blade: {rf.n_lag_states} (motion {out['fits']['motion']['states_per_blade']}, "
-        f"gust {out['fits']['gust']['states_per_blade']}); rotor model states: {out['states_total']}")
     if plot_dir:
-        from .plots import fit_plots
-
-        lo, hi = source.k_range()
-        for part, f, cnames, g in (("motion", rf.motion, cols, rf.motion_grid), ("gust", rf.gust, ["w"], rf.gust_grid)):
-            kmax = float(f.k.max())
-            kd = np.linspace(max(lo, 0.0), min(hi, kmax), 300)
-            data = rotor_aero_data(rotor, source, kd)
-            data = data[..., :rotor.n_dof] if part == "motion" else data[..., rotor.n_dof:]
-            labels = [f"Q_{r}{c}" for r in rows for c in cnames]
-            for p in fit_plots(f, kd, data, Path(plot_dir), labels, stem=f"{model.name}_fit_{part}",
-                               k_model=np.linspace(0.0, kmax, 300), k_data=g.k_data):
-                say(f"wrote {p}")
+        _wrote(say, res.plot(plot_dir))
     if json_path:
-        write_json(Path(json_path), out)
+        res.to_json(json_path)
         say(f"wrote {json_path}")
-    return out
-
-
-def parse_k(text: str | None) -> np.ndarray:
-    """``--k``: a comma list (``0.1,0.2``) or ``START:STOP:N`` (N points, inclusive)."""
-    if text is None:
-        return np.linspace(0.02, 2.0, 40)
-    try:
-        if ":" in text:
-            a, b, n = text.split(":")
-            k = np.linspace(float(a), float(b), int(n))
-        else:
-            k = np.array([float(v) for v in text.split(",")])
-    except ValueError:
-        raise AeroError(f"--k: expected a list 0.1,0.2,... or START:STOP:N, got {text!r}") from None
-    if k.size == 0 or np.any(~np.isfinite(k)) or np.any(k <= 0) or np.any(np.diff(k) <= 0):
-        raise AeroError(f"--k: reduced frequencies must be finite, > 0 and increasing, got {text!r}")
-    return k
+    return res.data
 
 
 def run_aero(model_path: str, out: str, k_text: str | None = None, plot_dir: str | None = None,
              quiet: bool = False) -> Path:
-    """Tabulate a model's aerodynamic operator at the rotor's β_n and a k grid (CSV or JSON)."""
-    from .aero import make_source
-    from .aero.table import AeroTable
-    from .config import load_model
-    from .transforms import interblade_phases
+    """``cascade-sim aero``: :func:`cascade_sim.api_run.aero_table` written to ``out`` (CSV or JSON), plots."""
+    from .api_run import aero_table
 
-    say = printer(quiet)
-    model = load_model(model_path)
-    source = make_source(model)
-    beta = interblade_phases(model.blades)
-    k = parse_k(k_text)
-    if hasattr(source, "k2q"):  # a spanwise blade: its generalised coefficients as a 3-D modal table (eq.55)
-        from .aero.modal_table import ModalTable
-        from .rotor import Rotor
-
-        rotor = Rotor.from_model(model)
-        table = ModalTable.from_source(source, np.rad2deg(beta), k, rotor.semi_chord, rotor.blade.span)
-        path = Path(out)
-        if path.suffix == ".json":
-            raise AeroError(f"{path}: a modal table is written as CSV (expected a .csv path)")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        table.to_csv(path, description=f"{model.name}: {model.aero.model} by strip theory")
-        say(f"wrote {path}: modal table, {rotor.n_dof} modes, {beta.size} interblade phases × {k.size} "
-            f"reduced frequencies (k = ω b_R/U_R, b_R = {rotor.semi_chord:g} m, L_R = {rotor.blade.span:g} m)")
-        return path
-    table = AeroTable.from_source(source, beta, k, description=f"{model.name}: {model.aero.model}")
-    path = Path(out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    (table.to_json if path.suffix == ".json" else table.to_csv)(path)
-    say(f"wrote {path}: {beta.size} interblade phases × {k.size} reduced frequencies, "
-        f"elastic axis a = {model.blade.elastic_axis:g}, gust reference {source.gust_reference}")
-    res_beta = None
-    if hasattr(source, "near_resonance"):       # compressible cascade: mark the acoustic resonances
-        near = source.near_resonance(beta, k)
-        if np.any(near):
-            pts = ", ".join(f"(β = {np.degrees(beta[i]):.4g}°, k = {k[j]:.4g})" for i, j in np.argwhere(near)[:10])
-            say(f"{int(near.sum())} table points lie near an acoustic resonance (mode at cut-off): {pts}")
+    res = aero_table(model_path, k_text, verbose=not quiet)
+    path = res.save(out)
     if plot_dir:
-        from .plots import aero_plots
-
-        ell = source.ell(beta, k)
-        ki = int(np.argmin(np.abs(k - _k_ref(model))))
-        if hasattr(source, "resonance_beta"):
-            res_beta = source.resonance_beta(float(k[ki]))
-        for p in aero_plots(beta, k, ell, Path(plot_dir), stem=f"{model.name}_aero", k_index=ki,
-                            resonance_beta=res_beta):
-            say(f"wrote {p}")
+        _wrote(printer(quiet), res.plot(plot_dir))
     return path
 
 
-def _k_ref(model) -> float:
-    from .rotor import Rotor
-
-    return Rotor.from_model(model).k_ref
-
-
 def run_scenario(path: str, out_dir: str = "out", quiet: bool = False) -> dict:
-    """Run a scenario file: results (CSV, optional NPZ/NetCDF), plots and a summary table.
+    """``cascade-sim run``: :func:`cascade_sim.api_run.simulate` and its files.
 
     The files are published as one set (:class:`~cascade_sim.io_utils.ResultFolder`): the
     ``<stem>_summary.json`` is written last and names every file with its SHA-256.  A rub
     run interrupted by Ctrl-C publishes its partial results, flagged ``interrupted``.
     """
-    from .rotor import Rotor
+    from .api_run import simulate
     from .scenario import load_scenario
-    from .simulation import simulate, summary
 
-    say = printer(quiet)
     scen = load_scenario(path)
-    out = check_output_dir(out_dir, "--out")
-    rotor = Rotor.from_model(scen.model)
-    say(f"{scen.name}: model {scen.model.name} ({rotor.n_blades} blades, {list(rotor.dofs)}), "
-        f"{scen.duration:g} s at Δt = {scen.time_step:g} s, disturbances: "
-        f"{', '.join(d.kind for d in scen.disturbances) or 'none'}")
-    res = simulate(scen, quiet=quiet)
-    say(f"  {res.info.get('fit', '')}")
-    clamped = res.info.get("mode") == "prescribed"
-    keep = res.select(scen.output["signals"]) if not clamped else res
-    stem = scen.output["file"]
-    with ResultFolder(out, f"{stem}_summary.json") as folder:
-        keep.to_csv(folder.path(f"{stem}.csv"))
-        if "npz" in scen.output["format"]:
-            keep.to_npz(folder.path(f"{stem}.npz"))
-        if "netcdf" in scen.output["format"]:
-            import importlib.util
-
-            if importlib.util.find_spec("xarray") is None:
-                say("  netcdf output needs xarray (pip install xarray); skipped")
-            else:
-                _to_netcdf(keep, folder.path(f"{stem}.nc"))
-        result = {"scenario": str(path), "interrupted": res.interrupted, "events": res.events[:1000],
-                  "n_events": len(res.events)}
-        if clamped:
-            rows = [{"signal": n, "peak": float(np.max(np.abs(y))), "final": float(y[-1])}
-                    for n, y in zip(res.output_labels, res.outputs)]
-            say(f"  {'signal':12s} {'peak':>12s} {'final':>12s}")
-            for r in rows:
-                say(f"  {r['signal']:12s} {r['peak']:12.5g} {r['final']:12.5g}")
-        else:
-            rows = summary(res, rotor)
-            keys = [k for k in rows[0] if k != "blade"]
-            say("  blade " + " ".join(f"{k:>16s}" for k in keys))
-            for r in rows:
-                say(f"  {r['blade']:5d} " + " ".join(f"{r[k]:16.5g}" for k in keys))
-            onsets = sum(1 for e in res.events if e.get("kind") == "contact onset")
-            if onsets:
-                say(f"  contact events: {onsets} onsets, {len(res.events) - onsets} releases/other")
-        result["summary"] = rows
-        if scen.output.get("plots", True) and not clamped:
-            from .plots import transient_plots
-
-            transient_plots(res, list(rotor.dofs), rotor.n_blades, folder.stage, stem, scen.output.get("blades"))
-        files = folder.publish(result)
-    result["files"] = [str(f) for f in files]
-    for f in files + [out / f"{stem}_summary.json"]:
+    check_output_dir(out_dir, "--out")
+    res = simulate(scen, verbose=not quiet)
+    res.data["scenario"] = str(path)
+    files = res.save(out_dir)
+    result = dict(res.data)
+    result["files"] = [str(f) for f in files[:-1]]
+    say = printer(quiet)
+    for f in files:
         say(f"  wrote {f}")
-    if res.interrupted:
+    if res.data["interrupted"]:
         say("  interrupted: the files hold what was computed")
     return result
-
-
-def _to_netcdf(res, path: Path) -> Path:
-    import xarray as xr
-
-    ds = xr.Dataset({n.replace("[", "_").replace("]", ""): ("time", y) for n, y in zip(res.output_labels, res.outputs)},
-                    coords={"time": res.time}, attrs={"interrupted": int(res.interrupted)})
-    tmp = path.with_name("." + path.name + ".tmp")
-    ds.to_netcdf(tmp)
-    tmp.replace(path)
-    return path
 
 
 def run_demo(model_path: str, out_dir: str, quiet: bool = False, scenarios: Sequence[str] = ()) -> None:
@@ -669,10 +366,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                            plot_dir=args.plot, json_path=args.json, quiet=args.quiet,
                            measured_file=args.measured, force=args.force)
         elif args.command == "export-fmu":
-            from .fmu.rotor import run_export_fmu
+            from .api_run import export_fmu
 
-            run_export_fmu(args.model, args.out, fmi=args.fmi, step=args.step, method=args.fit_method,
-                           lags=args.lags, crosscheck=args.crosscheck, quiet=args.quiet)
+            export_fmu(args.model, args.out, fmi=args.fmi, step=args.step, method=args.fit_method,
+                       lags=args.lags, crosscheck=args.crosscheck, verbose=not args.quiet)
         elif args.command == "cosim":
             from .cosim import run_cosim
 
@@ -681,12 +378,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .campbell_cli import parse_speeds, run_campbell
 
             speeds = parse_speeds(args.speeds) if args.speeds else None
-            eos = None
-            if args.engine_orders:
-                if not all(float(e).is_integer() and e >= 1 for e in args.engine_orders):
-                    raise AnalysisError(f"--engine-orders must be positive integers, got {args.engine_orders}")
-                eos = [int(e) for e in args.engine_orders]
-            run_campbell(args.model, speeds, eos, args.json, args.plot, args.quiet, margin=args.margin)
+            run_campbell(args.model, speeds, args.engine_orders, args.json, args.plot, args.quiet, margin=args.margin)
         elif args.command == "demo":
             run_demo(args.model, args.out, args.quiet, args.scenarios)
     except CascadeSimError as exc:

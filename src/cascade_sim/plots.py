@@ -286,3 +286,31 @@ def indicial_plot(s: np.ndarray, y: np.ndarray, exact: np.ndarray, path: Path, l
     a2.set_xlabel("s = Ut/b")
     a2.grid(True, which="both", alpha=0.3)
     return _save(fig, path)
+
+
+def campbell_plot(data: dict, path: Path, title: str = "") -> Path:
+    """Modal frequencies against rotor speed with the engine-order lines and the crossings."""
+    plt = _plt()
+    rpm = np.asarray(data["rpm"])
+    F = np.asarray(data["frequency_hz"])
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    for p, name in enumerate(data["modes"]):
+        ax.plot(rpm, F[:, p], lw=2, label=name)
+    fmax = 1.15 * F.max()
+    for e in data["engine_orders"]:
+        ax.plot(rpm, e * rpm / 60.0, color="0.6", lw=0.8, ls="--")
+        r_end = min(rpm[-1], 60.0 * fmax / e)
+        ax.text(r_end, e * r_end / 60.0, f" {e}EO", fontsize=7, color="0.4", va="bottom")
+    for c in data["crossings"]:
+        ax.plot(c["rpm"], c["frequency_hz"], "o", ms=5, mfc="none", mec="C3")
+    if data.get("operating_range"):
+        lo, hi = data["operating_range"]
+        ax.axvspan(lo, hi, color="C2", alpha=0.08, label="operating line")
+    ax.set_xlim(rpm[0], rpm[-1])
+    ax.set_ylim(0, fmax)
+    ax.set_xlabel("rotor speed (rpm)")
+    ax.set_ylabel("frequency (Hz)")
+    ax.set_title(title or "Campbell diagram")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return _save(fig, path)

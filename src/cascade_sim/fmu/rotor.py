@@ -331,34 +331,7 @@ def run_export_fmu(model_path: str | Path, out_path: str | Path, fmi: str = "2.0
     pathlib.Path
         The FMU written.
     """
-    from .crosscheck import write_crosscheck_files
-    from .export import read_model_data
+    from .. import api  # the summary and the cross-check files: cascade_sim.api.export_fmu
 
-    model = load_model(model_path)
-    path = export_rotor_fmu(model, out_path, fmi, step=step, method=method, lags=lags)
-    if not quiet:
-        data = read_model_data(path)
-        size = path.stat().st_size
-        print(f"{path}: FMI {fmi} rotor '{model.name}' ({model.blades} blades), {data['nx']} states, "
-              f"{data['nu']} inputs, {data['ny']} outputs, parameters flow.velocity = {model.flow.velocity:g} m/s, "
-              f"flow.density = {model.flow.density:g} kg/m3, step {data['step']:g} s, {size / 1024:.1f} KiB")
-        rng = data.get("ranges", {}).get(VELOCITY)
-        if rng is not None and np.isfinite(getattr(rng, "min", np.nan)) and rng.min > 0:
-            # U_min = ω_max b / k_max (flow_ranges), so the fit's k_max = ω_max b / U_min
-            b, u, rotor = model.blade.semi_chord, model.flow.velocity, Rotor.from_model(model)
-            k_max = float(np.max(rotor.blade_frequencies())) * rotor.omega_ref * b / rng.min
-            print(f"  valid range: flow.velocity >= {rng.min:.6g} m/s (the fit covers k <= {k_max:.4g}); at "
-                  f"U = {u:g} m/s inputs up to {k_max * u / (2 * np.pi * b):.6g} Hz are inside the fit, "
-                  "higher frequencies are extrapolated")
-    if crosscheck:
-        # at most CROSSCHECK_STEPS steps: the full DefaultExperiment of a large rotor is tens of MB of CSV
-        import fmpy
-
-        de = fmpy.read_model_description(str(path)).defaultExperiment
-        dt = float(de.stepSize)
-        stop = min(float(de.stopTime), CROSSCHECK_STEPS * dt)
-        paths = write_crosscheck_files(path, stop_time=stop)
-        if not quiet:
-            for key in ("in", "ref", "opt"):
-                print(f"  cross-check {key}: {paths[key]}")
-    return path
+    return api.export_fmu(Path(model_path), out_path, fmi, step=step, method=method, lags=lags, crosscheck=crosscheck,
+                      verbose=not quiet).path

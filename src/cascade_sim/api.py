@@ -1,0 +1,651 @@
+"""The Python API: ``import cascade_sim as cs``; every ``cascade-sim`` command is one call here.
+
+Each analysis takes a model file (a path) or an already loaded :class:`~cascade_sim.config.Model`
+and returns a :class:`Result`: its :attr:`~Result.data` is the dict the command writes as JSON
+(:meth:`Result.to_json` gives that exact text), :meth:`Result.plot` writes the command's figures
+into a folder, and :meth:`Result.summary` is the table the command prints.  With
+``verbose=True`` the lines are printed as they are computed (the command line's behaviour,
+with progress bars on a terminal).  ``cli.py`` only parses arguments, calls these functions,
+writes the files and prints: the analysis lives here and in the modules these functions call.
+
+Here: the result class, loading and building, flutter, the rational fit and the rotor's
+state-space model; the tabulated aerodynamics, the time simulation, the FMU export and the
+Campbell diagram are in :mod:`cascade_sim.api_run`, the mistuning analyses in
+:mod:`cascade_sim.api_mistuning`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from . import limits
+from .errors import AeroError, AnalysisError, CascadeSimError, ModelError, OptionError
+from .io_utils import printer, progress_bar, to_strict_json, write_atomic
+
+__all__ = ["Result", "Built", "load_model", "load_scenario", "build", "flutter", "fit", "rotor_statespace"]
+
+PathLike = str | os.PathLike
+
+
+# ---------------------------------------------------------------------------- results
+class Log:
+    """The lines of a result's report: kept, and printed as they come when ``verbose``."""
+
+    def __init__(self, verbose: bool = False):
+        self.lines: list[str] = []
+        self.verbose = verbose
+        self._print = printer(not verbose)
+
+    def __call__(self, text: str = "") -> None:
+        self.lines.extend(str(text).split("\n"))
+        self._print(text)
+
+    def progress(self, label: str):
+        """A progress bar (stderr, a terminal only) when verbose, else None."""
+        return progress_bar(label, not self.verbose)
+
+
+class Result:
+    """The outcome of one analysis: the JSON fields of its command, its report, its plots.
+
+    Parameters
+    ----------
+    kind : str
+        The analysis (``"flutter"``, ``"fit"``, ...).
+    data : dict
+        The JSON-ready fields, exactly those the command writes (numpy values allowed;
+        :meth:`to_json` writes non-finite numbers as null).
+    lines : list of str
+        The report, the lines the command prints.
+    plotter : callable, optional
+        ``plotter(folder) -> list[Path]`` writing the command's figures.
+    **objects
+        The underlying objects (e.g. ``analysis``, ``rotor``, ``source``), as attributes.
+
+    Attributes
+    ----------
+    data : dict
+    lines : list of str
+
+    Notes
+    -----
+    A field of :attr:`data` also reads as an attribute or an item: ``res.flutter_velocity``,
+    ``res["flutter_velocity"]``.
+    """
+
+    def __init__(self, kind: str, data: dict, lines: Sequence[str] = (),
+                 plotter: Callable[[Path], list[Path]] | None = None, **objects: Any):
+        self.kind = kind
+        self.data = data
+        self.lines = list(lines)
+        self._plotter = plotter
+        for k, v in objects.items():
+            setattr(self, k, v)
+
+    def __getattr__(self, name: str) -> Any:
+        data = self.__dict__.get("data")
+        if data is not None and name in data:
+            return data[name]
+        raise AttributeError(f"{type(self).__name__} ({self.__dict__.get('kind')}) has no field {name!r}")
+
+    def __getitem__(self, key: str) -> Any:
+        return self.data[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.data
+
+    def keys(self):
+        """The JSON fields' names.
+
+        Returns
+        -------
+        dict_keys
+        """
+        return self.data.keys()
+
+    def to_json(self, path: PathLike | None = None) -> str:
+        """The JSON text the command writes (strict: NaN and ±inf as null, listed under
+        ``null_means_not_finite``); also written to ``path`` (atomically) when given.
+
+        Parameters
+        ----------
+        path : path-like, optional
+
+        Returns
+        -------
+        str
+        """
+        text = to_strict_json(self.data)
+        if path is not None:
+            write_atomic(Path(path), text)
+        return text
+
+    def plot(self, folder: PathLike = ".") -> list[Path]:
+        """Write the command's figures (PNG) into ``folder`` (created if missing).
+
+        Parameters
+        ----------
+        folder : path-like
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written.
+        """
+        if self._plotter is None:
+            return []
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        files = list(self._plotter(folder))
+        if "plots" in self.data:  # a command whose JSON lists its figures
+            self.data["plots"] = [str(p) for p in files]
+        return files
+
+    def summary(self) -> str:
+        """The report the command prints.
+
+        Returns
+        -------
+        str
+        """
+        return "\n".join(self.lines)
+
+    def __repr__(self) -> str:
+        return f"<cascade_sim {self.kind} result: {', '.join(list(self.data)[:8])}{', ...' if len(self.data) > 8 else ''}>"
+
+    def __str__(self) -> str:
+        return self.summary()
+
+
+@dataclass(frozen=True)
+class Built:
+    """A model with its rotor and aerodynamic source (:func:`build`).
+
+    Attributes
+    ----------
+    model : Model
+    rotor : Rotor
+        Structure, mistuning and flow of the rotor (:class:`cascade_sim.rotor.Rotor`).
+    source : AeroSource
+        The model's aerodynamic operator (:func:`cascade_sim.aero.make_source`).
+    """
+
+    model: Any
+    rotor: Any
+    source: Any
+
+
+def _model(model) -> tuple[Any, str]:
+    """(Model, the label the JSON's ``model`` field gets) of a path or a loaded model."""
+    from .config import Model
+
+    if isinstance(model, Built):
+        model = model.model
+    if isinstance(model, Model):
+        return model, str(model.file)
+    if isinstance(model, (str, os.PathLike)):
+        return load_model(model), str(model)
+    raise ModelError(f"expected a model file path or a loaded Model, got {type(model).__name__}")
+
+
+# ---------------------------------------------------------------------------- loading
+def load_model(path: PathLike):
+    """Read and validate a model file (TOML, SI units; the README's "Model file" tables).
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    Model
+        :class:`cascade_sim.config.Model`.
+
+    Raises
+    ------
+    ModelError
+        Naming the file, the key, the value and what was expected.
+    """
+    from .config import load_model as _load
+
+    return _load(path)
+
+
+def load_scenario(path: PathLike):
+    """Read and validate a scenario file (its model path is relative to the scenario).
+
+    Parameters
+    ----------
+    path : path-like
+
+    Returns
+    -------
+    Scenario
+        :class:`cascade_sim.scenario.Scenario`, its ``model`` loaded.
+
+    Raises
+    ------
+    ModelError
+        Naming the file, the key, the value and what was expected.
+    """
+    from .scenario import load_scenario as _load
+
+    return _load(path)
+
+
+def build(model, velocity: float | None = None, density: float | None = None) -> Built:
+    """The rotor and the aerodynamic source of a model, in one call.
+
+    Parameters
+    ----------
+    model : path-like or Model
+    velocity, density : float, optional
+        Flow velocity (m/s) and density (kg/m³) instead of the model's ``[flow]``.
+
+    Returns
+    -------
+    Built
+        ``.model``, ``.rotor`` (:meth:`cascade_sim.rotor.Rotor.from_model`) and ``.source``
+        (:func:`cascade_sim.aero.make_source`).
+    """
+    from .aero import make_source
+    from .rotor import Rotor
+
+    m, _ = _model(model)
+    if velocity is not None or density is not None:
+        m = m.with_flow(velocity=velocity, density=density)
+    return Built(m, Rotor.from_model(m), make_source(m))
+
+
+# ---------------------------------------------------------------------------- flutter
+def mode_table(result) -> str:
+    """A readable table of an eigen-result's modes sorted by frequency.
+
+    Parameters
+    ----------
+    result : EigenResult
+
+    Returns
+    -------
+    str
+    """
+    idx = np.argsort(result.frequency_hz)
+    lines = [f"{'mode':>4}  {'freq (Hz)':>12}  {'damping ζ':>12}  {'Re s':>12}  {'Im s':>12}"]
+    least = result.least_stable
+    for j, i in enumerate(idx):
+        s = result.s[i]
+        mark = "  <- least stable" if i == least else ""
+        lines.append(f"{j:4d}  {result.frequency_hz[i]:12.6g}  {result.damping_ratio[i]:12.5g}  "
+                     f"{s.real:12.5g}  {s.imag:12.6g}{mark}")
+    c = result.centroid
+    lines.append(f"centroid ⟨s⟩ = {c.real:.6g} {c.imag:+.6g}j   margin min ζ = {result.margin:.6g}")
+    return "\n".join(lines)
+
+
+def check_sweep(text: str, model) -> None:
+    """Check ``START:STOP:STEP`` (m/s) before anything is computed: at most
+    :data:`~cascade_sim.limits.MAX_SWEEP_POINTS` velocities, both ends in the model's range.
+
+    Parameters
+    ----------
+    text : str
+    model : Model
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    OptionError
+    """
+    try:
+        a, b, c = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise OptionError(f"--sweep-velocity: expected START:STOP:STEP (m/s), got {text!r}") from None
+    if not all(np.isfinite([a, b, c])) or not (c > 0 and b > a > 0):
+        raise OptionError(f"--sweep-velocity: expected finite 0 < START < STOP and STEP > 0, got {text!r}")
+    n = (b - a) / c + 1
+    if n > limits.MAX_SWEEP_POINTS:
+        raise OptionError(f"--sweep-velocity: {n:.4g} velocities, more than the limit of "
+                          f"{limits.MAX_SWEEP_POINTS}; use a larger STEP (at least {(b - a) / (limits.MAX_SWEEP_POINTS - 1):.4g})")
+    limits.check_velocity(a, model, "--sweep-velocity: START ")
+    limits.check_velocity(b, model, "--sweep-velocity: STOP ")
+
+
+def _vg_k_grid(rotor, u_lo: float, u_hi: float, source=None) -> np.ndarray:
+    """The k grid of the V-g (k) method for velocities [u_lo, u_hi], inside the source's range
+    (a table is never asked for k outside its data)."""
+    om = rotor.blade_frequencies()
+    lo = 0.5 * om.min() * rotor.omega_ref * rotor.semi_chord / u_hi
+    hi = 1.5 * om.max() * rotor.omega_ref * rotor.semi_chord / u_lo
+    if source is not None:
+        k_lo, k_hi = source.k_range()
+        lo, hi = max(lo, k_lo, 1e-9), min(hi, k_hi)
+        if lo >= hi:
+            raise AnalysisError(f"the V-g method needs k from {lo:.4g} to {hi:.4g} for these velocities, "
+                                f"outside the aerodynamic data ([{k_lo:.4g}, {k_hi:.4g}])")
+    return np.geomspace(lo, hi, 400)
+
+
+def _sweep_text(sweep_velocity) -> str | None:
+    """A sweep as ``START:STOP:STEP`` text (a sequence of velocities is kept as given)."""
+    if sweep_velocity is None or isinstance(sweep_velocity, str):
+        return sweep_velocity
+    return None
+
+
+def flutter(model, method: str = "pk", velocity: float | None = None,
+            sweep_velocity: str | Sequence[float] | None = None, coordinates: str = "blade",
+            fit_options: dict | None = None, source=None, verbose: bool = False) -> Result:
+    """Flutter analysis of a rotor (``cascade-sim flutter``): eigenvalues at one velocity, or
+    the flutter point of a velocity sweep.
+
+    The aeroelastic eigenproblem is eq.18 (blade coordinates; eq.13/26/30 in travelling,
+    standing-wave or modal coordinates for ``fixed-k``), s = iΩ ω_R with the reduced
+    frequency k = Ω k_R; damping ratio ζ = -Re s/|s|, flutter where the least ζ crosses 0.
+
+    Parameters
+    ----------
+    model : path-like or Model
+    method : {"tuned", "fixed-k", "vg", "pk", "fit", "statespace"}
+        ``tuned``: one travelling wave at a time (tuned rotor only); ``fixed-k``: the
+        aerodynamics at k_R; ``vg``: the k method (neutral point on a k grid); ``pk``: each
+        mode at its own k; ``fit``: a quadratic fit of the aerodynamics in k;
+        ``statespace``: eigenvalues of the rational-fit state-space model (:func:`fit`).
+    velocity : float, optional
+        Flow velocity U (m/s) instead of the model's.
+    sweep_velocity : str or sequence of float, optional
+        ``"START:STOP:STEP"`` (m/s) or the velocities: the flutter point of the sweep.
+    coordinates : {"blade", "travelling", "standing", "modal"}
+        Formulation of the fixed-k problem.
+    fit_options : dict, optional
+        For ``statespace``: ``method`` (default ``"roger-opt"``), ``lags`` (4) and the other
+        keywords of :func:`cascade_sim.statespace.fit_rotor_aero`.
+    source : AeroSource, optional
+        Overrides the model's aerodynamic operator.
+    verbose : bool
+        Print the report as it is computed (the command's output).
+
+    Returns
+    -------
+    Result
+        The command's JSON fields: ``modes``, ``centroid``, ``margin`` (min ζ) at one
+        velocity; ``velocities``, ``damping_ratio``, ``flutter_velocity`` (m/s or None),
+        ``flutter_frequency_hz`` for a sweep; plus ``method`` and ``model``.
+        ``.analysis`` is the :class:`~cascade_sim.flutter.EigenResult`,
+        :class:`~cascade_sim.flutter.SweepResult` or :class:`~cascade_sim.flutter.VgResult`.
+
+    Raises
+    ------
+    OptionError, AnalysisError
+        A method that does not apply, a velocity or sweep out of the model's range.
+    """
+    from . import flutter as fl
+    from .aero import make_source
+    from .rotor import Rotor
+
+    model, label = _model(model)
+    if velocity is not None:
+        limits.check_velocity(velocity, model, "--velocity: ")
+        model = model.with_flow(velocity=velocity)
+    text = _sweep_text(sweep_velocity)
+    if text is not None:
+        check_sweep(text, model)
+        U = fl.parse_range(text)
+    elif sweep_velocity is not None:
+        U = np.asarray(sweep_velocity, dtype=float)
+        if U.ndim != 1 or U.size < 2 or not np.all(np.isfinite(U)) or np.any(np.diff(U) <= 0) or U[0] <= 0:
+            raise OptionError(f"sweep_velocity: expected increasing positive velocities, got {sweep_velocity!r}")
+        if U.size > limits.MAX_SWEEP_POINTS:
+            raise OptionError(f"sweep_velocity: {U.size} velocities, more than the limit of {limits.MAX_SWEEP_POINTS}")
+        limits.check_velocity(U[0], model, "sweep_velocity: START ")
+        limits.check_velocity(U[-1], model, "sweep_velocity: STOP ")
+    else:
+        U = None
+    if method == "tuned" and not model.is_tuned:
+        raise OptionError(f"--method: 'tuned' needs a tuned rotor, but {label} has [mistuning]; "
+                          "use fixed-k, pk or fit")
+    rotor = Rotor.from_model(model)
+    source = make_source(model) if source is None else source
+    say = Log(verbose)
+    say(f"{model.name}: N = {rotor.n_blades}, DOFs {list(rotor.dofs)}, μ = {rotor.mass_ratio:.5g}, "
+        f"ω_R = {rotor.omega_ref / (2 * np.pi):.5g} Hz, aero = {model.aero.model}, method = {method}")
+    evaluate = None
+    if method == "statespace":
+        from .statespace import statespace_evaluator
+
+        opts = dict(fit_options or {})
+        if U is not None and "k_max" not in opts and math.isinf(source.k_range()[1]):
+            # the fit must cover the reduced frequencies of the lowest velocity of the sweep
+            om = float(rotor.blade_frequencies().max())
+            opts["k_max"] = max(2.0, 3.0 * om * rotor.omega_ref * rotor.semi_chord / U[0])
+        evaluate = statespace_evaluator(model, source, method=opts.pop("method", "roger-opt"),
+                                        lags=opts.pop("lags", 4), **opts)
+        say(f"state-space model: {evaluate.fit.summary()}")
+    stem = f"{model.name}_{method}"
+    if method == "vg":
+        lo, hi = (U[0], U[-1]) if U is not None else (0.3 * rotor.velocity, 3.0 * rotor.velocity)
+        analysis = fl.vg(rotor, source, _vg_k_grid(rotor, lo, hi, source))
+        out = analysis.to_dict()
+        out["velocity"] = rotor.velocity if U is None else None
+        if analysis.flutter_velocity is not None:
+            say(f"k method neutral point: U = {analysis.flutter_velocity:.8g} m/s, "
+                f"f = {analysis.flutter_frequency_hz:.6g} Hz, k = {analysis.flutter_k:.6g}")
+        else:
+            say("k method: no neutral point on the k grid")
+        at = fl.vg_at_velocity(analysis, analysis.flutter_velocity or rotor.velocity)
+        if at is not None:
+            out["modes"] = at.to_dict()["modes"]
+            out["centroid"] = at.to_dict()["centroid"]
+
+        def plotter(d: Path) -> list[Path]:
+            from .plots import vg_plots
+
+            return vg_plots(analysis, d)
+    elif U is not None:
+        analysis = fl.sweep(rotor, source, U, method, evaluate=evaluate, progress=say.progress("sweep"))
+        out = analysis.to_dict()
+        if analysis.flutter_velocity is not None:
+            if getattr(analysis, "instability", None) == "divergence":
+                say(f"static divergence: U = {analysis.flutter_velocity:.8g} m/s (a real root, 0 Hz)")
+            else:
+                say(f"flutter: U = {analysis.flutter_velocity:.8g} m/s, f = {analysis.flutter_frequency_hz:.6g} Hz")
+            say(mode_table(analysis.flutter_result))
+        elif analysis.unstable_at_start:
+            say(f"unstable already at the start of the sweep, U = {U[0]:g} m/s (least damping ratio "
+                f"{analysis.results[0].margin:.5g}): the flutter speed is below it; start the sweep lower")
+            say(mode_table(analysis.results[0]))
+        else:
+            say(f"no flutter between {U[0]:g} and {U[-1]:g} m/s; least damping ratio "
+                f"{analysis.damping_ratio.min():.5g}")
+            say(mode_table(analysis.results[-1]))
+
+        def plotter(d: Path) -> list[Path]:
+            from .plots import sweep_plots
+
+            return sweep_plots(analysis, d, stem=stem)
+    else:
+        analysis = evaluate(rotor) if evaluate else fl.analyse(rotor, source, method, coordinates=coordinates)
+        out = analysis.to_dict()
+        out["flutter_velocity"] = None
+        out["flutter_frequency_hz"] = None
+        say(f"U = {rotor.velocity:g} m/s, k_R = {rotor.k_ref:.5g}")
+        say(mode_table(analysis))
+
+        def plotter(d: Path) -> list[Path]:
+            from .plots import s_plane
+
+            return [s_plane(analysis, d / f"{stem}_s_plane.png")]
+    out["method"] = method
+    out["model"] = label
+    return Result("flutter", out, say.lines, plotter, analysis=analysis, rotor=rotor, source=source,
+                  model=model)
+
+
+# ---------------------------------------------------------------------------- fit
+_STEADY_TEXT = {"source": "from the source", "table": "the table's k = 0 row",
+                "keys": "the [aero] steady keys", "free": "left to the fit (A0 free)",
+                "continued": "the fit's continuation of the data, zero steady plunge force",
+                "extrapolated": "extrapolated (quadratic trend of the lowest 4 points of each L_r)"}
+
+
+def fit(model, method: str = "roger-opt", lags: int = 4, k_max: float | None = None, steady: str = "auto",
+        noise: float | None = None, source=None, verbose: bool = False) -> Result:
+    """Rational function approximation of a model's aerodynamics (``cascade-sim fit``).
+
+    Q(p) ≈ A0 + A1 p + A2 p² + Σ_r A_{2+r} p/(p + γ_r) in the Laplace variable p = sb/U
+    (Roger's form; ``minimum-state``: Karpel's D(pI - R)⁻¹E p), fitted to the motion and
+    gust coefficients of every interblade phase (:func:`cascade_sim.statespace.fit_rotor_aero`).
+
+    Parameters
+    ----------
+    model : path-like or Model
+    method : {"roger", "roger-opt", "seed", "minimum-state"}
+    lags : int
+        Lag roots (lag states for minimum-state), 1-24.
+    k_max : float, optional
+        Upper end of the k grid; default max(2, 3·k_R·Ω_max), at most a table's highest k.
+    steady : {"auto", "extrapolate", "free"}
+        The k = 0 value of data without one.
+    noise : float, optional
+        Relative noise level of the data: weights and the residual check.
+    source : AeroSource, optional
+        Overrides the model's aerodynamic operator.
+    verbose : bool
+        Print the report as it is computed.
+
+    Returns
+    -------
+    Result
+        The command's JSON fields: ``fits`` (``motion``, ``gust``: the k grid, the rms and max
+        normalised error of every coefficient, the k = 0 treatment), ``valid_k_max``,
+        ``valid_frequency_hz``, ``states_per_blade``, ``states_total``.
+        ``.rotor_fit`` is the :class:`~cascade_sim.statespace.RotorFit` (for
+        :func:`rotor_statespace`).
+    """
+    from .aero import make_source
+    from .rotor import Rotor
+    from .statespace import fit_rotor_aero, rotor_aero_data
+
+    say = Log(verbose)
+    model, label = _model(model)
+    if k_max is not None:
+        try:
+            limits.check_fit_k_max(k_max, model, label, "fit.k_max")
+        except CascadeSimError as exc:
+            raise OptionError(f"--k-max: {str(exc).split('] ', 1)[-1]}") from None
+    if not 1 <= lags <= 24:
+        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    rotor = Rotor.from_model(model)
+    source = make_source(model) if source is None else source
+    rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise)
+    rep = rf.report()
+    sym = {"bending": "h", "torsion": "α"}
+    rows = ["h", "α"] if rotor.blade.kind == "section" else [f"{p + 1}," for p in range(rotor.n_dof)]
+    cols = [sym.get(d, d[4:]) for d in rotor.dofs]
+    say(f"{model.name}: {rotor.n_blades} blades, DOFs {list(rotor.dofs)}, method {method}, {lags} lags")
+    for part in ("motion", "gust"):
+        r = rep[part]
+        say(f"{part:8s} data k ∈ [{r['k_data'][0]:.4g}, {r['k_data'][1]:.4g}]; k = 0: "
+            f"{_STEADY_TEXT[r['steady']]}; model k = 0 vs trend of the lowest points: "
+            f"{r['steady_vs_trend']:.2e} (of max |Q|)")
+    f_valid = rf.valid_frequency(rotor.velocity, rotor.semi_chord) / (2 * np.pi)
+    say(f"valid up to k = {rf.k_max:.4g}: {f_valid:.6g} Hz at U = {rotor.velocity:g} m/s "
+        f"(highest blade frequency {rotor.blade_frequencies().max() * rotor.omega_ref / (2 * np.pi):.6g} Hz)")
+    say(f"{'fit':8s} {'coefficient':12s} {'rms error':>11s} {'max error':>11s}   (normalised by max |k²A| over k)")
+    out = {"model": label, "method": method, "lags": lags, "fits": {},
+           "valid_k_max": rf.k_max, "valid_frequency_hz": f_valid, "noise": noise}
+    for part, f, cnames in (("motion", rf.motion, cols), ("gust", rf.gust, ["w"])):
+        entry = {"k": f.k.tolist(), "coefficients": {}, **rep[part]}
+        for i, r in enumerate(rows):
+            for j, c in enumerate(cnames):
+                name = f"Q_{r}{c}"
+                rms = float(np.sqrt(np.mean(f.norm_error[:, :, i, j] ** 2)))
+                mx = float(f.norm_error[:, :, i, j].max())
+                entry["coefficients"][name] = {"rms_norm": rms, "max_norm": mx}
+                say(f"{part:8s} {name:12s} {rms:11.3e} {mx:11.3e}")
+        out["fits"][part] = entry
+        if noise:
+            say(f"{part:8s} rms residual / noise level = {rep[part]['rms_over_noise']:.3g} "
+                "(about 1 or below: the fit is at the noise floor)")
+    out["states_per_blade"] = rf.n_lag_states
+    out["states_total"] = rotor.n_blades * (2 * rotor.n_dof + rf.n_lag_states)
+    say(f"lag states per blade: {rf.n_lag_states} (motion {out['fits']['motion']['states_per_blade']}, "
+        f"gust {out['fits']['gust']['states_per_blade']}); rotor model states: {out['states_total']}")
+
+    def plotter(d: Path) -> list[Path]:
+        from .plots import fit_plots
+
+        lo, hi = source.k_range()
+        files = []
+        for part, f, cnames, g in (("motion", rf.motion, cols, rf.motion_grid), ("gust", rf.gust, ["w"], rf.gust_grid)):
+            kmax = float(f.k.max())
+            kd = np.linspace(max(lo, 0.0), min(hi, kmax), 300)
+            data = rotor_aero_data(rotor, source, kd)
+            data = data[..., :rotor.n_dof] if part == "motion" else data[..., rotor.n_dof:]
+            labels = [f"Q_{r}{c}" for r in rows for c in cnames]
+            files += fit_plots(f, kd, data, d, labels, stem=f"{model.name}_fit_{part}",
+                               k_model=np.linspace(0.0, kmax, 300), k_data=g.k_data)
+        return files
+
+    return Result("fit", out, say.lines, plotter, rotor_fit=rf, rotor=rotor, source=source, model=model)
+
+
+def rotor_statespace(model, fit=None, velocity: float | None = None, density: float | None = None,
+                     method: str = "roger-opt", lags: int = 4, stations: Sequence[int] | None = None,
+                     aero: bool = True):
+    """The time-domain rotor model as a ``control.StateSpace`` (ready for ``control.interconnect``).
+
+    M q̈ + C q̇ + K q = q_R [A0 q + A1 (b/U) q̇ + A2 (b/U)² q̈ + Σ lags] + forces: the structure of
+    every blade and the rational fit of the aerodynamics (:func:`fit`), states [q, q̇, lags]
+    (:func:`cascade_sim.statespace.rotor_statespace`).
+
+    Parameters
+    ----------
+    model : path-like, Model or Rotor
+    fit : RotorFit or Result, optional
+        A fit (:func:`fit`'s result or its ``.rotor_fit``); default: fitted here with
+        ``method`` and ``lags``.
+    velocity, density : float, optional
+        Flow velocity (m/s) and density (kg/m³); default the model's.
+    method : str
+        Fitting method when ``fit`` is not given.
+    lags : int
+        Lag roots when ``fit`` is not given.
+    stations : sequence of int, optional
+        Spanwise stations whose plunge and pitch are outputs (spanwise blades).
+    aero : bool
+        False: the structure in vacuum (no aerodynamic forces).
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs [forces, gusts], outputs [q, q̇, lift, moment], named signals
+        (``blade_h[0]``, ``force_h[0]``, ``lift[0]``, ...).
+    """
+    from .rotor import Rotor
+    from .statespace import RotorFit, fit_rotor_aero
+    from .statespace import rotor_statespace as _ss
+
+    if not isinstance(model, Rotor):
+        model, _ = _model(model)
+    if isinstance(fit, Result):
+        fit = fit.rotor_fit
+    if aero and fit is None:
+        from .aero import make_source
+
+        rotor = model if isinstance(model, Rotor) else Rotor.from_model(model)
+        if isinstance(model, Rotor):
+            raise AnalysisError("rotor_statespace of a Rotor needs its fit (cs.fit(model).rotor_fit); "
+                                "give the model instead to fit here")
+        fit = fit_rotor_aero(rotor, make_source(model), method=method, lags=lags)
+    elif fit is not None and not isinstance(fit, RotorFit):
+        raise AnalysisError(f"fit: expected a RotorFit or cs.fit's result, got {type(fit).__name__}")
+    return _ss(model, fit if aero else None, velocity=velocity, density=density, stations=stations)

@@ -1,0 +1,428 @@
+"""The Python API, continued (:mod:`cascade_sim.api`): the aerodynamic table, the time
+simulation of a scenario, the FMU export and the Campbell diagram.
+
+``cs.aero_table``, ``cs.simulate``, ``cs.export_fmu`` and ``cs.campbell``; the ``aero``,
+``run``, ``export-fmu`` and ``campbell`` commands are thin layers over them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .api import Log, PathLike, Result, _model, load_scenario
+from .errors import AeroError, AnalysisError, ModelError, OptionError
+
+__all__ = ["aero_table", "simulate", "export_fmu", "campbell"]
+
+
+# ---------------------------------------------------------------------------- aero table
+def parse_k(text: str | None) -> np.ndarray:
+    """Reduced frequencies from a comma list (``0.1,0.2``) or ``START:STOP:N`` (N points,
+    inclusive); default 40 points from 0.02 to 2.
+
+    Parameters
+    ----------
+    text : str or None
+
+    Returns
+    -------
+    ndarray
+
+    Raises
+    ------
+    AeroError
+    """
+    if text is None:
+        return np.linspace(0.02, 2.0, 40)
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            k = np.linspace(float(a), float(b), int(n))
+        else:
+            k = np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise AeroError(f"--k: expected a list 0.1,0.2,... or START:STOP:N, got {text!r}") from None
+    if k.size == 0 or np.any(~np.isfinite(k)) or np.any(k <= 0) or np.any(np.diff(k) <= 0):
+        raise AeroError(f"--k: reduced frequencies must be finite, > 0 and increasing, got {text!r}")
+    return k
+
+
+def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = False) -> Result:
+    """Tabulate a model's aerodynamic operator at the rotor's interblade phases β_n and a k grid
+    (``cascade-sim aero``): the table format of the README (a modal table, eq.55, for a
+    spanwise blade).
+
+    Parameters
+    ----------
+    model : path-like or Model
+    k : str or sequence of float, optional
+        Reduced frequencies: ``"START:STOP:N"``, ``"0.1,0.2"`` or values; default 0.02:2:40.
+    verbose : bool
+
+    Returns
+    -------
+    Result
+        ``data``: ``kind`` (``"table"`` or ``"modal_table"``), ``beta_deg``, ``k``; ``.table``
+        is the :class:`~cascade_sim.aero.table.AeroTable` (or ``ModalTable``); ``.save(path)``
+        writes it (CSV, or JSON for an AeroTable) and returns the path.
+    """
+    from .aero import make_source
+    from .aero.table import AeroTable
+    from .rotor import Rotor
+    from .transforms import interblade_phases
+
+    say = Log(verbose)
+    model, label = _model(model)
+    source = make_source(model)
+    beta = interblade_phases(model.blades)
+    k = parse_k(k) if k is None or isinstance(k, str) else np.asarray(k, dtype=float)
+    rotor = Rotor.from_model(model)
+    data = {"model": label, "beta_deg": np.rad2deg(beta), "k": k}
+    if hasattr(source, "k2q"):  # a spanwise blade: its generalised coefficients as a 3-D modal table (eq.55)
+        from .aero.modal_table import ModalTable
+
+        table = ModalTable.from_source(source, np.rad2deg(beta), k, rotor.semi_chord, rotor.blade.span)
+
+        def save(path: PathLike) -> Path:
+            path = Path(path)
+            if path.suffix == ".json":
+                raise AeroError(f"{path}: a modal table is written as CSV (expected a .csv path)")
+            path.parent.mkdir(parents=True, exist_ok=True)
+            table.to_csv(path, description=f"{model.name}: {model.aero.model} by strip theory")
+            say(f"wrote {path}: modal table, {rotor.n_dof} modes, {beta.size} interblade phases × {k.size} "
+                f"reduced frequencies (k = ω b_R/U_R, b_R = {rotor.semi_chord:g} m, L_R = {rotor.blade.span:g} m)")
+            return path
+
+        data["kind"] = "modal_table"
+        return Result("aero", data, say.lines, None, table=table, save=save, source=source, log=say)
+    table = AeroTable.from_source(source, beta, k, description=f"{model.name}: {model.aero.model}")
+    data["kind"] = "table"
+    notes = []
+    if hasattr(source, "near_resonance"):       # compressible cascade: mark the acoustic resonances
+        near = source.near_resonance(beta, k)
+        if np.any(near):
+            pts = ", ".join(f"(β = {np.degrees(beta[i]):.4g}°, k = {k[j]:.4g})" for i, j in np.argwhere(near)[:10])
+            notes.append(f"{int(near.sum())} table points lie near an acoustic resonance (mode at cut-off): {pts}")
+
+    def save(path: PathLike) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        (table.to_json if path.suffix == ".json" else table.to_csv)(path)
+        say(f"wrote {path}: {beta.size} interblade phases × {k.size} reduced frequencies, "
+            f"elastic axis a = {model.blade.elastic_axis:g}, gust reference {source.gust_reference}")
+        for n in notes:
+            say(n)
+        return path
+
+    def plotter(d: Path) -> list[Path]:
+        from .plots import aero_plots
+
+        ell = source.ell(beta, k)
+        ki = int(np.argmin(np.abs(k - rotor.k_ref)))
+        res_beta = source.resonance_beta(float(k[ki])) if hasattr(source, "resonance_beta") else None
+        return aero_plots(beta, k, ell, d, stem=f"{model.name}_aero", k_index=ki, resonance_beta=res_beta)
+
+    return Result("aero", data, say.lines, plotter, table=table, save=save, source=source, log=say)
+
+
+# ---------------------------------------------------------------------------- simulate
+def simulate(scenario, verbose: bool = False, states: bool = False) -> Result:
+    """Run a scenario (``cascade-sim run``): the time march of the rotor under its disturbances.
+
+    The augmented rotor model (structure + rational-fit aerodynamics, :func:`rotor_statespace`)
+    marched exactly for linear runs and with the contact law of a rub
+    (:func:`cascade_sim.simulation.simulate`).
+
+    Parameters
+    ----------
+    scenario : path-like or Scenario
+    verbose : bool
+        Print the report (and a progress bar on a terminal).
+    states : bool
+        Also keep the states (``.history.states``).
+
+    Returns
+    -------
+    Result
+        The command's summary JSON fields: ``scenario``, ``interrupted``, ``events`` (the
+        first 1000), ``n_events`` and ``summary`` (per blade: peaks and growth rates; for a
+        clamped run, per signal: peak and final value).  ``.history`` is the
+        :class:`~cascade_sim.march.Result` time history; ``.save(folder)`` writes the
+        command's files (CSV, NPZ/NetCDF as asked, plots, the summary JSON last) and returns
+        their paths; ``.plot(folder)`` writes the transient plots only.
+    """
+    from .rotor import Rotor
+    from .scenario import Scenario
+    from .simulation import simulate as _simulate
+    from .simulation import summary
+
+    say = Log(verbose)
+    if isinstance(scenario, Scenario):
+        scen, label = scenario, str(scenario.file)
+    else:
+        scen, label = load_scenario(scenario), str(scenario)
+    rotor = Rotor.from_model(scen.model)
+    say(f"{scen.name}: model {scen.model.name} ({rotor.n_blades} blades, {list(rotor.dofs)}), "
+        f"{scen.duration:g} s at Δt = {scen.time_step:g} s, disturbances: "
+        f"{', '.join(d.kind for d in scen.disturbances) or 'none'}")
+    res = _simulate(scen, quiet=not verbose, states=states)
+    say(f"  {res.info.get('fit', '')}")
+    clamped = res.info.get("mode") == "prescribed"
+    data = {"scenario": label, "interrupted": res.interrupted, "events": res.events[:1000],
+            "n_events": len(res.events)}
+    if clamped:
+        rows = [{"signal": n, "peak": float(np.max(np.abs(y))), "final": float(y[-1])}
+                for n, y in zip(res.output_labels, res.outputs)]
+        say(f"  {'signal':12s} {'peak':>12s} {'final':>12s}")
+        for r in rows:
+            say(f"  {r['signal']:12s} {r['peak']:12.5g} {r['final']:12.5g}")
+    else:
+        rows = summary(res, rotor)
+        keys = [k for k in rows[0] if k != "blade"]
+        say("  blade " + " ".join(f"{k:>16s}" for k in keys))
+        for r in rows:
+            say(f"  {r['blade']:5d} " + " ".join(f"{r[k]:16.5g}" for k in keys))
+        onsets = sum(1 for e in res.events if e.get("kind") == "contact onset")
+        if onsets:
+            say(f"  contact events: {onsets} onsets, {len(res.events) - onsets} releases/other")
+    data["summary"] = rows
+    keep = res.select(scen.output["signals"]) if not clamped else res
+    stem = scen.output["file"]
+
+    def plotter(d: Path) -> list[Path]:
+        from .plots import transient_plots
+
+        if clamped:
+            return []
+        return transient_plots(res, list(rotor.dofs), rotor.n_blades, d, stem, scen.output.get("blades")) or []
+
+    def save(folder: PathLike) -> list[Path]:
+        """The command's files, published as one set (summary JSON last, with SHA-256s)."""
+        from .io_utils import ResultFolder, check_output_dir
+
+        out = check_output_dir(folder, "--out")
+        with ResultFolder(out, f"{stem}_summary.json") as rf:
+            keep.to_csv(rf.path(f"{stem}.csv"))
+            if "npz" in scen.output["format"]:
+                keep.to_npz(rf.path(f"{stem}.npz"))
+            if "netcdf" in scen.output["format"]:
+                import importlib.util
+
+                if importlib.util.find_spec("xarray") is None:
+                    say("  netcdf output needs xarray (pip install xarray); skipped")
+                else:
+                    _to_netcdf(keep, rf.path(f"{stem}.nc"))
+            if scen.output.get("plots", True) and not clamped:
+                from .plots import transient_plots
+
+                transient_plots(res, list(rotor.dofs), rotor.n_blades, rf.stage, stem, scen.output.get("blades"))
+            files = rf.publish(data)
+        return list(files) + [out / f"{stem}_summary.json"]
+
+    return Result("simulate", data, say.lines, plotter, history=res, scenario=scen, rotor=rotor, save=save)
+
+
+def _to_netcdf(res, path: Path) -> Path:
+    import xarray as xr
+
+    ds = xr.Dataset({n.replace("[", "_").replace("]", ""): ("time", y) for n, y in zip(res.output_labels, res.outputs)},
+                    coords={"time": res.time}, attrs={"interrupted": int(res.interrupted)})
+    tmp = path.with_name("." + path.name + ".tmp")
+    ds.to_netcdf(tmp)
+    tmp.replace(path)
+    return path
+
+
+# ---------------------------------------------------------------------------- FMU
+def export_fmu(model, path: PathLike, fmi: str = "2.0", step: float | None = None, method: str = "roger-opt",
+               lags: int = 4, crosscheck: bool = False, verbose: bool = False) -> Result:
+    """Export the rotor model as an FMU (``cascade-sim export-fmu``; FMI 2.0 or 3.0, CS and ME).
+
+    The FMU holds :func:`rotor_statespace` (a linear model, parametric in ``flow.velocity``
+    and ``flow.density``), marched with its fixed internal step
+    (:func:`cascade_sim.fmu.rotor.export_rotor_fmu`).
+
+    Parameters
+    ----------
+    model : path-like or Model
+    path : path-like
+        The FMU to write; a folder: ``FOLDER/<model name>.fmu``.
+    fmi : {"2.0", "3.0"}
+    step : float, optional
+        The FMU's internal step (s); default from the fastest mode.
+    method : str
+        Rational fit of the aerodynamics (:func:`fit`).
+    lags : int
+        Lag roots of the fit, 1-24.
+    crosscheck : bool
+        Also write the FMI cross-check files next to the FMU.
+    verbose : bool
+
+    Returns
+    -------
+    Result
+        ``data``: ``fmu`` (the path), ``fmi``, ``states``, ``inputs``, ``outputs``, ``step``,
+        ``size_bytes``; ``.path`` is the FMU's path.
+    """
+    from .fmu.export import read_model_data
+    from .fmu.rotor import CROSSCHECK_STEPS, VELOCITY, export_rotor_fmu
+    from .rotor import Rotor
+
+    if not 1 <= lags <= 24:
+        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    model, label = _model(model)
+    say = Log(verbose)
+    written = export_rotor_fmu(model, path, fmi, step=step, method=method, lags=lags)
+    info = read_model_data(written)
+    size = written.stat().st_size
+    say(f"{written}: FMI {fmi} rotor '{model.name}' ({model.blades} blades), {info['nx']} states, "
+        f"{info['nu']} inputs, {info['ny']} outputs, parameters flow.velocity = {model.flow.velocity:g} m/s, "
+        f"flow.density = {model.flow.density:g} kg/m3, step {info['step']:g} s, {size / 1024:.1f} KiB")
+    data = {"model": label, "fmu": str(written), "fmi": fmi, "states": info["nx"], "inputs": info["nu"],
+            "outputs": info["ny"], "step": info["step"], "size_bytes": size, "valid_velocity_min": None}
+    rng = info.get("ranges", {}).get(VELOCITY)
+    if rng is not None and np.isfinite(getattr(rng, "min", np.nan)) and rng.min > 0:
+        # U_min = ω_max b / k_max (flow_ranges), so the fit's k_max = ω_max b / U_min
+        b, u, rotor = model.blade.semi_chord, model.flow.velocity, Rotor.from_model(model)
+        k_max = float(np.max(rotor.blade_frequencies())) * rotor.omega_ref * b / rng.min
+        data["valid_velocity_min"] = float(rng.min)
+        say(f"  valid range: flow.velocity >= {rng.min:.6g} m/s (the fit covers k <= {k_max:.4g}); at "
+            f"U = {u:g} m/s inputs up to {k_max * u / (2 * np.pi * b):.6g} Hz are inside the fit, "
+            "higher frequencies are extrapolated")
+    if crosscheck:
+        # at most CROSSCHECK_STEPS steps: the full DefaultExperiment of a large rotor is tens of MB of CSV
+        import fmpy
+
+        from .fmu.crosscheck import write_crosscheck_files
+
+        de = fmpy.read_model_description(str(written)).defaultExperiment
+        dt = float(de.stepSize)
+        paths = write_crosscheck_files(written, stop_time=min(float(de.stopTime), CROSSCHECK_STEPS * dt))
+        data["crosscheck"] = {key: str(paths[key]) for key in ("in", "ref", "opt")}
+        for key in ("in", "ref", "opt"):
+            say(f"  cross-check {key}: {paths[key]}")
+    return Result("export_fmu", data, say.lines, None, path=written)
+
+
+# ---------------------------------------------------------------------------- Campbell
+def _speeds(model, speeds: Sequence[float] | None) -> np.ndarray:
+    if speeds is not None:
+        return np.asarray(speeds, dtype=float)
+    spd = model.speed or {}
+    if "rpm" in spd:
+        return np.linspace(0.0, 1.2 * float(spd["rpm"][-1]), 121)
+    raise ModelError("no speeds: give --speeds START:STOP:STEP (rpm) or an operating line ([speed] rpm, velocity)",
+                     file=model.file, key="speed.rpm")
+
+
+def flutter_margin(model, rotor, points: Sequence[float]) -> list[dict]:
+    """p-k least damping ratio at speeds of the operating line (speed-stiffened blade, U_R and
+    ρ_R interpolated on the line); null frequency when p-k does not converge there.
+
+    Parameters
+    ----------
+    model : Model
+        With its ``[speed]`` operating line.
+    rotor : Rotor
+    points : sequence of float
+        Rotor speeds (rpm).
+
+    Returns
+    -------
+    list of dict
+        ``rpm``, ``velocity``, ``density``, ``min_damping_ratio``, ``frequency_hz`` (and
+        ``note`` where p-k failed).
+    """
+    from . import flutter as fl
+    from .aero import make_source
+    from .structure.speed import OperatingLine
+
+    spd = model.speed
+    rho = spd["density"] if spd.get("density") is not None else np.full(spd["rpm"].size, model.flow.density)
+    line = OperatingLine(spd["rpm"], spd["velocity"], rho)
+    source = make_source(model)
+    out = []
+    for rpm in points:
+        u, r = line.at(float(rpm))
+        rot = rotor.with_speed(float(rpm)).with_flow(velocity=u, density=r)
+        try:
+            res = fl.pk(rot, source)
+        except AnalysisError as exc:
+            out.append({"rpm": float(rpm), "velocity": u, "density": r, "min_damping_ratio": None,
+                        "frequency_hz": None, "note": str(exc)})
+            continue
+        z = -res.s.real / np.abs(res.s)
+        i = int(np.argmin(z))
+        out.append({"rpm": float(rpm), "velocity": u, "density": r, "min_damping_ratio": float(z[i]),
+                    "frequency_hz": float(res.s[i].imag * rot.omega_ref / (2 * np.pi))})
+    return out
+
+
+def campbell(model, speeds: Sequence[float] | None = None, engine_orders: Sequence[int] | None = None,
+             margin: bool = False, verbose: bool = False) -> Result:
+    """Campbell diagram (``cascade-sim campbell``): blade frequencies against rotor speed and
+    their engine-order crossings, optionally the p-k flutter margin along the operating line.
+
+    Centrifugal stiffening ω_p² = ω_p0² + S_p Ω² (Southwell coefficients S_p of ``[speed]``;
+    :func:`cascade_sim.structure.speed.campbell`); a crossing where f_p(Ω) = E·Ω/60.
+
+    Parameters
+    ----------
+    model : path-like or Model
+    speeds : sequence of float, optional
+        Rotor speeds (rpm); default 0 to 1.2× the top of the operating line, 121 points.
+    engine_orders : sequence of int, optional
+        Default 1..8.
+    margin : bool
+        Also the p-k least damping ratio at the operating line's points (needs ``[speed]``
+        rpm and velocity).
+    verbose : bool
+
+    Returns
+    -------
+    Result
+        The command's JSON fields: ``rpm``, ``modes``, ``frequency_hz`` (speeds × modes),
+        ``engine_orders``, ``crossings``, ``southwell``, ``operating_range`` and ``margin``.
+    """
+    from .rotor import Rotor
+    from .structure.speed import campbell as _campbell
+
+    say = Log(verbose)
+    if engine_orders is not None and not all(float(e).is_integer() and e >= 1 for e in engine_orders):
+        raise AnalysisError(f"--engine-orders must be positive integers, got {list(engine_orders)}")
+    model, _ = _model(model)
+    rotor = Rotor.from_model(model)
+    rpm = _speeds(model, speeds)
+    eos = [int(e) for e in engine_orders] if engine_orders else list(range(1, 9))
+    data = _campbell(rotor, rpm, eos)
+    data["model"] = model.name
+    data["southwell"] = (rotor.southwell.tolist() if rotor.southwell is not None else [0.0] * rotor.n_dof)
+    if model.speed and "rpm" in model.speed:
+        data["operating_range"] = [float(model.speed["rpm"][0]), float(model.speed["rpm"][-1])]
+    say(f"{model.name}: {rotor.n_dof} blade coordinates {list(rotor.dofs)}, Southwell S = {data['southwell']}, "
+        f"speeds {rpm[0]:g}..{rpm[-1]:g} rpm, engine orders {eos}")
+    say(f"{'mode':>8} {'EO':>4} {'rpm':>12} {'f (Hz)':>12}")
+    for c in data["crossings"]:
+        say(f"{c['mode']:>8} {c['engine_order']:>4} {c['rpm']:>12.6g} {c['frequency_hz']:>12.6g}")
+    if not data["crossings"]:
+        say("no crossings in the speed range")
+    if margin:
+        if not (model.speed and "rpm" in model.speed):
+            raise ModelError("--margin needs an operating line ([speed] rpm, velocity)", file=model.file,
+                             key="speed.rpm")
+        data["margin"] = flutter_margin(model, rotor, model.speed["rpm"])
+        say(f"{'rpm':>10} {'U (m/s)':>10} {'min ζ':>12} {'f (Hz)':>10}")
+        for m in data["margin"]:
+            zeta = "n/a" if m["min_damping_ratio"] is None else f"{m['min_damping_ratio']:.5g}"
+            f = "n/a" if m["frequency_hz"] is None else f"{m['frequency_hz']:.5g}"
+            say(f"{m['rpm']:>10.6g} {m['velocity']:>10.5g} {zeta:>12} {f:>10}")
+
+    def plotter(d: Path) -> list[Path]:
+        from .plots import campbell_plot
+
+        return [campbell_plot(data, d / f"{model.name}_campbell.png", f"{model.name}: Campbell diagram")]
+
+    return Result("campbell", data, say.lines, plotter, rotor=rotor, model=model)
