@@ -168,7 +168,7 @@ def simulate(scenario, verbose: bool = False, states: bool = False) -> Result:
     say(f"{scen.name}: model {scen.model.name} ({rotor.n_blades} blades, {list(rotor.dofs)}), "
         f"{scen.duration:g} s at Δt = {scen.time_step:g} s, disturbances: "
         f"{', '.join(d.kind for d in scen.disturbances) or 'none'}")
-    res = _simulate(scen, quiet=not verbose, states=states)
+    res = _simulate(scen, quiet=not verbose, **({"states": True} if states else {}))
     say(f"  {res.info.get('fit', '')}")
     clamped = res.info.get("mode") == "prescribed"
     data = {"scenario": label, "interrupted": res.interrupted, "events": res.events[:1000],
