@@ -217,12 +217,15 @@ def load_model(path: PathLike):
     return _load(path)
 
 
-def load_scenario(path: PathLike):
+def load_scenario(path: PathLike, **changes: Any):
     """Read and validate a scenario file (its model path is relative to the scenario).
 
     Parameters
     ----------
     path : path-like
+    **changes
+        Keys of its ``[scenario]`` table to replace before validation, e.g.
+        ``duration=0.01`` for a short trial run.
 
     Returns
     -------
@@ -236,7 +239,21 @@ def load_scenario(path: PathLike):
     """
     from .scenario import load_scenario as _load
 
-    return _load(path)
+    if not changes:
+        return _load(path)
+    from .config import parse_toml
+    from .scenario import scenario_from_dict
+
+    path = Path(path)
+    try:
+        text = path.read_bytes()
+    except OSError as exc:
+        raise ModelError(f"cannot read scenario file: {exc.strerror}", file=str(path)) from None
+    data = parse_toml(text, str(path))
+    if not isinstance(data.get("scenario"), dict):
+        raise ModelError("no [scenario] table to change", file=str(path), key="scenario")
+    data["scenario"].update(changes)
+    return scenario_from_dict(data, file=str(path), base_dir=path.parent)
 
 
 def build(model, velocity: float | None = None, density: float | None = None) -> Built:
@@ -485,8 +502,7 @@ def flutter(model, method: str = "pk", velocity: float | None = None,
             return [s_plane(analysis, d / f"{stem}_s_plane.png")]
     out["method"] = method
     out["model"] = label
-    return Result("flutter", out, say.lines, plotter, analysis=analysis, rotor=rotor, source=source,
-                  model=model)
+    return Result("flutter", out, say.lines, plotter, analysis=analysis, rotor=rotor, source=source)
 
 
 # ---------------------------------------------------------------------------- fit
@@ -595,7 +611,7 @@ def fit(model, method: str = "roger-opt", lags: int = 4, k_max: float | None = N
                                k_model=np.linspace(0.0, kmax, 300), k_data=g.k_data)
         return files
 
-    return Result("fit", out, say.lines, plotter, rotor_fit=rf, rotor=rotor, source=source, model=model)
+    return Result("fit", out, say.lines, plotter, rotor_fit=rf, rotor=rotor, source=source)
 
 
 def rotor_statespace(model, fit=None, velocity: float | None = None, density: float | None = None,

@@ -85,6 +85,8 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
     cost_curve_targets : sequence of float, optional
         Also compute ψ(ζ̄) of optimal and alternate mistuning at these margins for the blade
         counts ``cost_curve_blades`` (the seed's Fig. 11; ``<name>_cost_curve.png``).
+    cost_curve_blades : sequence of int
+        Blade counts of the cost curve (default 12, 13, 14).
     pk_correct : bool
         Optimal pattern only: raise the kernel's target until the p-k margin meets ζ̄
         (:func:`cascade_sim.mistuning.optimal_mistuning_pk`); default: report the p-k margin.
@@ -92,6 +94,8 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
         Also compute the degradation of the design and of the alternate design under
         manufacturing errors up to this RMS: worst case and Monte Carlo (``scatter_samples``)
         at 5 levels (Figs 15-16; ``<name>_degradation.png``).
+    scatter_samples : int
+        Monte Carlo samples per scatter level.
 
     verbose : bool
         Print the report as it is computed (and progress bars on a terminal).
@@ -198,7 +202,7 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
         return plots
 
     return Result("mistune", out, say.lines, plotter, design=design, alternate=alt, kernel=ker, rotor=rotor,
-                  source=src, model=model)
+                  source=src)
 
 
 def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: str = "mass",
@@ -224,9 +228,21 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
         For ``pattern="measured"``: the file and ``"frequency"`` or ``"mass"``.
     kind : {"mass", "stiffness", "both"}
         What the errors (and a designed pattern) act on.
+    target_damping : float, optional
+        ζ̄ of an optimal (or alternate without ``amplitude``) nominal pattern.
+    amplitude : float, optional
+        Amplitude of an alternate pattern, or the RMS of a random one.
+    seed : int
+        Random seed of the errors (and of a random pattern): the same numbers serial or on Dask.
+    batch_size : int
+        Samples per batch (one vectorised eigen-solve each).
     scheduler : str, optional
         Address of a running Dask scheduler (``tcp://host:8786``); unreachable within
         ``timeout`` s → AnalysisError.
+    timeout : float
+        Seconds to wait for the scheduler.
+    source : AeroSource, optional
+        Overrides the model's aerodynamic operator.
     parallel : bool
         Without ``scheduler``: True (default) starts a Dask LocalCluster when dask is
         installed, else runs serially and says so; False runs serially.
@@ -329,4 +345,4 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
                                                     f"{model.name}: engine order {engine_order}"))
         return plots
 
-    return Result("montecarlo", out, say.lines, plotter, analysis=res, rotor=rotor, source=src, model=model)
+    return Result("montecarlo", out, say.lines, plotter, analysis=res, rotor=rotor, source=src)

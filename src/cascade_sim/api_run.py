@@ -425,4 +425,4 @@ def campbell(model, speeds: Sequence[float] | None = None, engine_orders: Sequen
 
         return [campbell_plot(data, d / f"{model.name}_campbell.png", f"{model.name}: Campbell diagram")]
 
-    return Result("campbell", data, say.lines, plotter, rotor=rotor, model=model)
+    return Result("campbell", data, say.lines, plotter, rotor=rotor)
