@@ -1,12 +1,14 @@
 # cascade_sim: `make demo` runs the main job on the built-in default model,
-# `make test` runs the whole test suite. Both create .venv if it is missing.
+# `make test` runs the whole test suite, `make docs` builds the API reference into
+# docs/_build/html (Sphinx, warnings are errors). All create .venv if it is missing.
 PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.installed-docs
 OUT    ?= out
 
-.PHONY: demo test bench clean venv
+.PHONY: demo test bench docs clean venv
 
 venv: $(STAMP)
 
@@ -23,8 +25,16 @@ demo: $(STAMP)
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q tests
 
+$(DOCS_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	@echo "API reference: docs/_build/html/index.html"
+
 bench: $(STAMP)
 	for b in benchmarks/*.py; do MPLBACKEND=Agg $(BIN)/python $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(OUT) build src/*.egg-info
+	rm -rf $(VENV) $(OUT) build src/*.egg-info docs/_build docs/_generated

@@ -366,7 +366,7 @@ def flutter(model, method: str = "pk", velocity: float | None = None,
 
     The aeroelastic eigenproblem is eq.18 (blade coordinates; eq.13/26/30 in travelling,
     standing-wave or modal coordinates for ``fixed-k``), s = iΩ ω_R with the reduced
-    frequency k = Ω k_R; damping ratio ζ = -Re s/|s|, flutter where the least ζ crosses 0.
+    frequency k = Ω k_R; damping ratio ``ζ = -Re s / |s|``, flutter where the least ζ crosses 0.
 
     Parameters
     ----------
