@@ -58,15 +58,22 @@ def test_every_public_name_has_a_numpydoc_docstring(name):
                 assert "Returns" in _sections(meth.__doc__ or ""), f"cs.{name}.{meth_name}: no Returns section"
         return
     assert {"Parameters", "Returns"} <= sections, f"cs.{name}: sections {sorted(sections)}"
-    params = inspect.cleandoc(doc).split("Parameters\n----------", 1)[1].split("\n\n")[0:]
-    text = "\n".join(params)
+    text = inspect.cleandoc(doc).split("Parameters\n----------", 1)[1].split("Returns\n-------", 1)[0]
     for p in inspect.signature(obj).parameters:
         bare = p.lstrip("*")
         assert re.search(rf"(^|[ ,*]){re.escape(bare)}\b", text, re.M), f"cs.{name}: parameter {p} not documented"
 
 
 def test_all_lists_the_names_of_the_namespace_and_loads_them_lazily():
-    # every name in __all__ resolves, and the CLI module does not load the analyses at import
+    # every name in __all__ resolves; importing the package (and the CLI) loads none of the
+    # analyses, nor scipy or matplotlib (the command line starts fast)
+    import subprocess
+    import sys
+
+    code = ("import sys, cascade_sim, cascade_sim.cli; "
+            "print([m for m in ('cascade_sim.flutter', 'scipy', 'matplotlib', 'control') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
     for name in cs.__all__:
         assert getattr(cs, name) is not None
     assert set(cs.__all__) <= set(dir(cs))

@@ -19,7 +19,6 @@ from typing import Sequence
 import numpy as np
 
 from . import __version__
-from . import limits
 from .api import check_sweep, mode_table  # noqa: F401  (re-exported: the commands' helpers)
 from .api_run import parse_k  # noqa: F401
 from .errors import CascadeSimError, OptionError
