@@ -76,7 +76,8 @@ class Result:
     Notes
     -----
     A field of :attr:`data` also reads as an attribute or an item: ``res.flutter_velocity``,
-    ``res["flutter_velocity"]``.
+    ``res["flutter_velocity"]``; a field named as a method or an object of the result (the
+    ``summary`` of :func:`cascade_sim.api_run.simulate`) reads as an item only.
     """
 
     def __init__(self, kind: str, data: dict, lines: Sequence[str] = (),
