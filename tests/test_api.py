@@ -244,3 +244,15 @@ def test_load_scenario_with_changes_and_simulate(tmp_path):
     files = run.save(tmp_path / "run")
     assert files[-1].name.endswith("_summary.json") and all(f.is_file() for f in files)
     assert json.loads(files[-1].read_text())["summary"] == json.loads(run.to_json())["summary"]
+
+
+def test_montecarlo_result_is_the_commands_json_but_for_the_wall_time(tmp_path):
+    # the same seeded samples (serial both): every field equal but the run's own timing
+    model = str(MODELS / "fan14.toml")
+    cli = _cli_json(tmp_path, ["montecarlo", model, "--rms", "0.002", "--samples", "40", "--serial"])
+    res = cs.montecarlo(model, 0.002, 40, parallel=False)
+    api = json.loads(res.to_json())
+    assert set(api) == set(cli)
+    differ = {k for k in api if api[k] != cli[k]}
+    assert differ <= {"seconds", "cpu_seconds"}, differ
+    assert res["samples"] == 40 and res.p_flutter == cli["p_flutter"]
