@@ -42,9 +42,17 @@ _RESTARTS = 3            # rounds of re-seeding modes that converged onto anothe
 class _PkProblem:
     """The frozen p-k operators A(k) = M̂⁻¹(K̂ - (V²/μ)·k²[A(k)]) of rotors differing only in the flow.
 
-    Written on the Rotor's generic interface (mass/stiffness blocks, ``aero_k2l``); M̂ is
-    block-diagonal per blade, so M̂⁻¹X costs O(n²d) and not O(n³) — unless a structural
-    coupling carries mass (``Rotor.has_coupling_mass``): then the full inverse, O(n³) once.
+    Each *problem* p is one operator size m:
+
+    * a tuned rotor (with or without its tuned structural coupling) splits exactly into its N
+      travelling waves (eq.13, 17): problem p = v·N + n is the d×d block of operating point v at
+      β_n, M̂_n = M̂_b + ΔM̂(β_n), K̂_n = K̂_b(1+jg) + ΔK̂(β_n), k²A(β_n, k) — modes of different
+      waves cannot meet, and a solve costs O(d³) instead of O((N·d)³);
+    * a mistuned rotor is one problem p = v of size N·d in blade coordinates; M̂ is
+      block-diagonal per blade, so M̂⁻¹X costs O(n²d) — unless a structural coupling carries
+      mass (``Rotor.has_coupling_mass``): then the full inverse, O(n³) once.
+
+    ``V``, ``c`` (= V²/μ) and ``op`` (the operating point) are indexed by problem.
     """
 
     def __init__(self, rotors: Sequence[Rotor], source: AeroSource):
@@ -58,13 +66,27 @@ class _PkProblem:
                                     "(rotors that differ only in the flow, Rotor.with_flow)")
         self.rotor, self.source = r0, source
         self.nb, self.d, self.n = r0.n_blades, r0.n_dof, r0.size
-        # block inverse per blade; a coupling with mass makes M̂ full: its whole inverse then
-        self.minv = np.linalg.inv(r0.mass_blocks())  # (N, d, d)
-        self.minv_full = np.linalg.inv(r0.mass_matrix()) if r0.has_coupling_mass else None
-        self.minvk = self.apply_minv(r0.stiffness_matrix(hysteretic=True).astype(complex))
-        self.V = np.array([r.reduced_velocity for r in rotors])
-        self.c = np.array([r.reduced_velocity ** 2 / r.mass_ratio for r in rotors])
-        self.minvk0 = self.apply_minv(r0.stiffness_matrix(hysteretic=False).astype(complex))
+        self.waves = r0.is_tuned
+        self.nblk = self.nb if self.waves else 1
+        self.m = self.d if self.waves else self.n
+        V = np.array([r.reduced_velocity for r in rotors])
+        c = np.array([r.reduced_velocity ** 2 / r.mass_ratio for r in rotors])
+        self.op = np.repeat(np.arange(len(rotors)), self.nblk)
+        self.blk = np.tile(np.arange(self.nblk), len(rotors))
+        self.V, self.c = V[self.op], c[self.op]
+        if self.waves:  # per travelling wave: the blade's blocks plus the coupling's at β_n
+            dm, dk = r0.coupling_blocks(hysteretic=True)
+            dk0 = r0.coupling_blocks(hysteretic=False)[1]
+            self.mw = r0.mass_blocks()[0][None] + dm
+            self.minv = np.linalg.inv(self.mw)  # (N, d, d)
+            self.kw = r0.stiffness_blocks(hysteretic=True)[0][None] + dk
+            self.minvk = self.minv @ self.kw
+            self.minvk0 = self.minv @ (r0.stiffness_blocks(hysteretic=False)[0][None] + dk0)
+        else:
+            self.minv = np.linalg.inv(r0.mass_blocks())  # (N, d, d) block inverse per blade
+            self.minv_full = np.linalg.inv(r0.mass_matrix()) if r0.has_coupling_mass else None
+            self.minvk = self.apply_minv(r0.stiffness_matrix(hysteretic=True).astype(complex))[None]
+            self.minvk0 = self.apply_minv(r0.stiffness_matrix(hysteretic=False).astype(complex))[None]
         self.aero_calls = 0
         self.cache: dict[float, NDArray] = {}  # k -> travelling-wave k²A blocks (prefetch, k = 0)
         self.pending = [0.0]  # k = 0 (static aerodynamics) rides along with the next evaluation
@@ -100,35 +122,61 @@ class _PkProblem:
         frequency) has crossed zero, i.e. an odd number of them are real and negative (det
         changes sign; exact, since at s = 0 the aerodynamics are steady).  The root reported is
         the frozen k = 0 estimate s = √(-λ) of the most negative one (exact only at s → 0).
+        The eigenvalues of a tuned rotor are those of its travelling-wave blocks together.
         """
         if 0.0 not in self.cache:
             return None
-        S = self.minvk0 - self.c[v] * self.apply_minv(aero_matrix_blade(self.cache[0.0]))
-        lam = np.linalg.eigvals(S)
+        c = self.c[np.flatnonzero(self.op == v)[0]]
+        q0 = self.cache[0.0] if self.waves else aero_matrix_blade(self.cache[0.0])[None]
+        lam = np.linalg.eigvals(self.minvk0 - c * self.apply_minv(q0)).ravel()
         neg = (lam.real < 0) & (np.abs(lam.imag) <= 1e-9 * np.abs(lam))
         if np.count_nonzero(neg) % 2 == 0:
             return np.zeros(0)
         return np.array([np.sqrt(-lam[neg].real.min())])
 
-    def apply_minv(self, X: NDArray) -> NDArray:
-        """M̂⁻¹X for X of shape (..., n, m)."""
+    def apply_minv(self, X: NDArray, blk: NDArray | None = None) -> NDArray:
+        """M̂⁻¹X: per wave, X (..., d, m) of the waves ``blk`` (default all N, stacked on axis -3);
+        in blade coordinates, X (..., n, m)."""
+        if self.waves:
+            return np.matmul(self.minv if blk is None else self.minv[blk], X)
         if self.minv_full is not None:
             return np.matmul(self.minv_full, X)
         sh = X.shape
         xb = X.reshape(sh[:-2] + (self.nb, self.d, sh[-1]))
         return np.matmul(self.minv, xb).reshape(sh)
 
-    def operators(self, k: NDArray, vel: NDArray) -> NDArray:
-        """A(k_j) at operating point vel_j for every job, (n_jobs, n, n): one aerodynamic
-        evaluation over the distinct k (modes sharing a reduced frequency share it exactly)."""
+    def operators(self, k: NDArray, prob: NDArray) -> NDArray:
+        """A(k_j) of problem prob_j for every job, (n_jobs, m, m): one aerodynamic evaluation
+        over the distinct k (modes sharing a reduced frequency share it exactly)."""
+        prob = np.asarray(prob)
         ku, inv = np.unique(k, return_inverse=True)
+        inv = inv.ravel()
         new = [kk for kk in ku.tolist() if kk not in self.cache]
         fresh = dict(zip(new, self._evaluate(new))) if new else {}
         if 0.0 in fresh:
             self.cache[0.0] = fresh[0.0]
         q = np.array([self.cache[kk] if kk in self.cache else fresh[kk] for kk in ku.tolist()])
+        if self.waves:
+            blk = self.blk[prob]
+            mq = self.apply_minv(q[inv, blk], blk)
+            return self.minvk[blk] - self.c[prob][:, None, None] * mq
         mq = self.apply_minv(aero_matrix_blade(q))
-        return self.minvk[None] - self.c[vel][:, None, None] * mq[inv.ravel()]
+        return self.minvk - self.c[prob][:, None, None] * mq[inv]
+
+    def blade_vectors(self, prob: NDArray, x: NDArray) -> NDArray:
+        """Eigenvectors (n_jobs, m) of the problems in blade coordinates (n_jobs, N·d), unit norm:
+        a wave's q̄ on blade i times e^{jiβ_n} (eq.4, 6)."""
+        if not self.waves:
+            return x
+        n = self.blk[prob]
+        ph = np.exp(2j * np.pi * np.outer(n, np.arange(self.nb)) / self.nb) / np.sqrt(self.nb)
+        return (ph[:, :, None] * x[:, None, :]).reshape(x.shape[0], self.n)
+
+    def wave_components(self, X: NDArray) -> NDArray:
+        """Blade-coordinate vectors (N·d, n_modes) in travelling-wave coordinates (n_modes, N, d):
+        q̄(β_n) = (E⁻¹q) per wave, scaled so that a pure wave keeps its norm."""
+        xb = X.T.reshape(X.shape[1], self.nb, self.d)
+        return np.fft.fft(xb, axis=1) / np.sqrt(self.nb)  # Σ_i q_i e^{-jiβ_n}/√N
 
 
 def _same_coupling(a, b) -> bool:
@@ -221,7 +269,7 @@ def _iterate(prob: _PkProblem, vel: NDArray, lam: NDArray, x: NDArray, k: NDArra
     pts_s = np.full((lam.size, 3), np.nan + 0j)
     if history is not None:
         pts_k[:, 2], pts_s[:, 2] = history
-    per_chunk = max(1, _BATCH_BYTES // (16 * prob.n * prob.n))
+    per_chunk = max(1, _BATCH_BYTES // (16 * prob.m * prob.m))
     it = 0
     for it in range(1, max_iter + 1):
         idx = np.flatnonzero(~conv)
@@ -285,13 +333,21 @@ def _same_root_pairs(s: NDArray, x: NDArray) -> list[tuple[int, int]]:
     return list(zip(i.tolist(), j.tolist()))
 
 
-def _start_states(prob: _PkProblem, rotors: Sequence[Rotor], source: AeroSource,
-                  starts: Sequence[EigenResult | None]) -> list[EigenResult]:
-    """Starting modes: the given results, else the full fixed-k eigen solve at each rotor's k_R
-    (eq.63).  The aerodynamics of all of them come in one evaluation, together with those at
-    the reduced frequencies of the in-vacuum blade-mode families (where the seeds are solved)."""
+def _start_states(prob: _PkProblem, rotors: Sequence[Rotor],
+                  starts: Sequence[EigenResult | None]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Starting modes of every problem: from the given results, else the full fixed-k eigen solve
+    at each rotor's k_R (eq.63), per travelling wave for a tuned rotor.  The aerodynamics of all
+    of them come in one evaluation, together with those at the reduced frequencies of the
+    in-vacuum blade-mode families (where the seeds are solved).
+
+    Returns the jobs' problem indices, Ω², unit eigenvectors (n_jobs, m) and k = Re Ω/V.  A
+    given (blade-coordinate) start of a tuned rotor is split into waves: each of its N·d modes
+    goes to one wave, d per wave, by a one-to-one (Hungarian) assignment on the share of its
+    norm in each wave (eq.6), and starts from its component there.
+    """
     cold = [i for i, s in enumerate(starts) if s is None]
-    out = list(starts)
+    pid, lam, x = [None] * len(rotors), [None] * len(rotors), [None] * len(rotors)
+    nblk, m = prob.nblk, prob.m
     if cold:
         kr = np.array([rotors[i].k_ref for i in cold])
         om = rotors[0].assembly_frequencies()
@@ -299,16 +355,36 @@ def _start_states(prob: _PkProblem, rotors: Sequence[Rotor], source: AeroSource,
         kf = np.concatenate([fam / rotors[i].reduced_velocity for i in cold])
         A_n = prob.prefetch(np.concatenate([kr, kf]))[:kr.size] / (kr ** 2)[:, None, None, None]
         mu = np.array([rotors[i].mass_ratio for i in cold])
-        Mt = rotors[0].mass_matrix()[None] + aero_matrix_blade(A_n) / mu[:, None, None]
-        K = rotors[0].stiffness_matrix(hysteretic=True)
-        lam, X = np.linalg.eig(np.linalg.solve(Mt, np.broadcast_to(K, Mt.shape)))
+        if prob.waves:  # (cold, N, d, d): M̂_n + A(β_n, k_R)/μ and K̂_n per wave
+            Mt = prob.mw[None] + A_n / mu[:, None, None, None]
+            K = prob.kw[None]
+        else:
+            Mt = (prob.rotor.mass_matrix()[None] + aero_matrix_blade(A_n) / mu[:, None, None])[:, None]
+            K = prob.rotor.stiffness_matrix(hysteretic=True)[None, None]
+        lc, Xc = np.linalg.eig(np.linalg.solve(Mt, np.broadcast_to(K, Mt.shape)))
         for c, i in enumerate(cold):
-            om = _sqrt_up(lam[c])
-            o = np.argsort(om.real)
-            v = X[c][:, o] / np.linalg.norm(X[c][:, o], axis=0, keepdims=True)
-            out[i] = EigenResult("fixed-k", rotors[i].velocity, rotors[i].omega_ref, om[o], v,
-                                 np.full(om.size, kr[c]))
-    return out
+            pid[i] = np.repeat(i * nblk + np.arange(nblk), m)
+            lam[i] = lc[c].ravel()
+            x[i] = np.swapaxes(Xc[c], -1, -2).reshape(nblk * m, m)
+    for i, st in enumerate(starts):
+        if st is None:
+            continue
+        if st.vectors.shape != (prob.n, prob.n):
+            raise AnalysisError(f"p-k start at U = {st.velocity:g} m/s has vectors of shape "
+                                f"{st.vectors.shape}, expected ({prob.n}, {prob.n}) (one per mode)")
+        om2 = st.Omega.astype(complex) ** 2
+        if prob.waves:
+            W = prob.wave_components(st.vectors.astype(complex))  # (modes, N, d)
+            share = np.sum(np.abs(W) ** 2, axis=2)
+            r, c = linear_sum_assignment(-np.repeat(share, m, axis=1))  # slot c: wave c // d
+            n = c // m
+            pid[i], lam[i], x[i] = i * nblk + n, om2[r], W[r, n]
+        else:
+            pid[i], lam[i], x[i] = np.full(om2.size, i), om2, st.vectors.T.astype(complex)
+    pid, lam, x = np.concatenate(pid), np.concatenate(lam), np.concatenate(x)
+    x = x / np.linalg.norm(x, axis=1, keepdims=True)
+    k = np.maximum(_sqrt_up(lam).real, 0.0) / prob.V[pid]
+    return pid, lam, x, k
 
 
 def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenResult | None] | None = None,
@@ -363,12 +439,12 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
     if len(starts) != len(rotors):
         raise AnalysisError(f"pk_many: {len(starts)} starts for {len(rotors)} rotors")
     prob = _PkProblem(rotors, source)
-    first = _start_states(prob, rotors, source, starts)
-    vel = np.concatenate([np.full(st.Omega.size, i) for i, st in enumerate(first)])
-    lam = np.concatenate([st.Omega.astype(complex) ** 2 for st in first])
-    x = np.concatenate([st.vectors.T.astype(complex) for st in first])
-    x /= np.linalg.norm(x, axis=1, keepdims=True)
-    k = np.maximum(np.concatenate([st.s.imag for st in first]), 0.0) / prob.V[vel]
+    vel, lam, x, k = _start_states(prob, rotors, starts)  # vel: each job's problem (wave) index
+    # each operating point's modes in the order of their starting frequencies
+    op = prob.op[vel]
+    order = np.lexsort((_sqrt_up(lam).real, op))
+    rank = np.empty(vel.size, dtype=int)
+    rank[order] = np.arange(vel.size) - np.searchsorted(op[order], op[order])
     hist = _seed(prob, vel, lam, x, k, np.arange(lam.size))
     lam, x, k, conv, its = _iterate(prob, vel, lam, x, k, tol, max_iter, hist)
     fallbacks, restarts = 0, 0
@@ -378,18 +454,16 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
             fallbacks += 1
         if not np.all(conv):
             j = np.flatnonzero(~conv)
-            modes = [int(np.count_nonzero(vel[:i] == vel[i])) for i in j]
             raise AnalysisError(f"p-k did not converge in {max_iter} iterations at U = "
-                                f"{sorted({rotors[v].velocity for v in vel[j]})} m/s (modes {modes})")
+                                f"{sorted({rotors[v].velocity for v in op[j]})} m/s (modes {rank[j].tolist()})")
         clash = _conflicts(vel, lam, x)
         if not clash:
             break
         if rnd == _RESTARTS:
-            v, i, m = clash[0]
+            _, i, m = clash[0]
             s_root = 1j * _sqrt_up(lam[i])
-            i, m = (int(np.count_nonzero(vel[:j] == v)) for j in (i, m))
-            raise AnalysisError(f"p-k: modes {i} and {m} keep converging onto one root s = "
-                                f"{s_root:.6g} at U = {rotors[v].velocity:g} m/s")
+            raise AnalysisError(f"p-k: modes {rank[i]} and {rank[m]} keep converging onto one root s = "
+                                f"{s_root:.6g} at U = {rotors[op[i]].velocity:g} m/s")
         # re-seed, together, every mode of the clashing modes' reduced-frequency group
         redo = np.unique(np.concatenate([
             np.flatnonzero((vel == v) & (np.abs(k - k[i]) <= 0.1 * k[i] + 1e-12)) for v, i, _ in clash]))
@@ -400,17 +474,17 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
         its += n_it
     out = []
     for v, r in enumerate(rotors):
-        j = np.flatnonzero(vel == v)
+        j = order[op[order] == v]
         om = _sqrt_up(lam[j])
         aper = (k[j] == 0.0) & (om.real <= _APERIODIC * np.abs(om))
         om = np.where(aper, -1j * np.abs(om), om)  # s = jΩ = +|s|, the less stable real root
         info = {"iterations": its, "aero_evaluations": prob.aero_calls, "restarts": restarts,
-                "fallbacks": fallbacks}
+                "fallbacks": fallbacks, "travelling_waves": prob.waves}
         div = prob.divergence(v)
         if div is None:
             info["divergence_check"] = "not made: the aerodynamics are not available at k = 0"
-        out.append(EigenResult("pk", r.velocity, r.omega_ref, om, x[j].T.copy(), k[j].copy(), info,
-                               np.zeros(0) if div is None else div))
+        out.append(EigenResult("pk", r.velocity, r.omega_ref, om, prob.blade_vectors(vel[j], x[j]).T.copy(),
+                               k[j].copy(), info, np.zeros(0) if div is None else div))
     return out
 
 
