@@ -348,24 +348,15 @@ def _start_states(prob: _PkProblem, rotors: Sequence[Rotor],
     cold = [i for i, s in enumerate(starts) if s is None]
     pid, lam, x = [None] * len(rotors), [None] * len(rotors), [None] * len(rotors)
     nblk, m = prob.nblk, prob.m
-    if cold:
-        kr = np.array([rotors[i].k_ref for i in cold])
-        om = rotors[0].assembly_frequencies()
+    if cold:  # in vacuo: eigenpairs of M̂⁻¹K̂ (with the hysteretic damping) per problem
+        om = prob.rotor.assembly_frequencies()
         fam = np.array([np.median(om[g]) for g in _k_groups(om)])
-        kf = np.concatenate([fam / rotors[i].reduced_velocity for i in cold])
-        A_n = prob.prefetch(np.concatenate([kr, kf]))[:kr.size] / (kr ** 2)[:, None, None, None]
-        mu = np.array([rotors[i].mass_ratio for i in cold])
-        if prob.waves:  # (cold, N, d, d): M̂_n + A(β_n, k_R)/μ and K̂_n per wave
-            Mt = prob.mw[None] + A_n / mu[:, None, None, None]
-            K = prob.kw[None]
-        else:
-            Mt = (prob.rotor.mass_matrix()[None] + aero_matrix_blade(A_n) / mu[:, None, None])[:, None]
-            K = prob.rotor.stiffness_matrix(hysteretic=True)[None, None]
-        lc, Xc = np.linalg.eig(np.linalg.solve(Mt, np.broadcast_to(K, Mt.shape)))
-        for c, i in enumerate(cold):
+        prob.prefetch(np.concatenate([fam / rotors[i].reduced_velocity for i in cold]))
+        lc, Xc = np.linalg.eig(prob.minvk)
+        for i in cold:
             pid[i] = np.repeat(i * nblk + np.arange(nblk), m)
-            lam[i] = lc[c].ravel()
-            x[i] = np.swapaxes(Xc[c], -1, -2).reshape(nblk * m, m)
+            lam[i] = lc.ravel()
+            x[i] = np.swapaxes(Xc, -1, -2).reshape(nblk * m, m)
     for i, st in enumerate(starts):
         if st is None:
             continue
