@@ -441,7 +441,7 @@ def pk(rotor: Rotor, source: AeroSource, start: EigenResult | None = None, tol: 
     """p-k iteration at one operating point (Hassig; the method: :func:`cascade_sim.pk.pk_many`).
 
     ``start`` (a result at this or a nearby velocity) gives the initial vectors and
-    frequencies; by default the fixed-k solution at k_R.
+    frequencies; by default the in-vacuum modes (:func:`cascade_sim.pk.pk_many`).
     """
     return pk_many([rotor], source, [start], tol, max_iter)[0]
 
@@ -589,7 +589,7 @@ def sweep(rotor: Rotor, source: AeroSource, velocities: ArrayLike, method: str =
 
     ``evaluate(rotor_at_U, start)`` overrides the analysis (e.g. the state-space
     eigenvalues); by default :func:`analyse` with ``method``, except that p-k solves all
-    the velocities together (:func:`pk_many`, each from its own fixed-k solution, one
+    the velocities together (:func:`pk_many`, each from the in-vacuum modes, one
     aerodynamic evaluation per iteration for all of them); the refinement of the flutter
     point starts each p-k solve from the bracketing sweep point.
     """

@@ -11,10 +11,11 @@ the aerodynamics all in k²[A(k)] at the frozen k), so at fixed k it is the n×n
 
     M̂⁻¹(K̂ - (V²/μ)·k²[A(k)]) q̄ = Ω² q̄,   s = jΩ,  Re Ω ≥ 0,
 
-half the size of the first-order companion form.  :func:`pk_many` documents the algorithm;
+half the size of the first-order companion form; for a tuned rotor the d×d problem of each
+travelling wave.  :func:`pk_many` documents the algorithm;
 :func:`cascade_sim.flutter.pk` and :func:`cascade_sim.flutter.pk_many` call it.  Everything is
 written on the Rotor's generic interface (``mass_blocks``, ``stiffness_blocks``,
-``aero_k2l``, ``n_dof``).
+``aero_k2l``, ``n_dof``, ``coupling_blocks``).
 """
 
 from __future__ import annotations
@@ -335,10 +336,13 @@ def _same_root_pairs(s: NDArray, x: NDArray) -> list[tuple[int, int]]:
 
 def _start_states(prob: _PkProblem, rotors: Sequence[Rotor],
                   starts: Sequence[EigenResult | None]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """Starting modes of every problem: from the given results, else the full fixed-k eigen solve
-    at each rotor's k_R (eq.63), per travelling wave for a tuned rotor.  The aerodynamics of all
-    of them come in one evaluation, together with those at the reduced frequencies of the
-    in-vacuum blade-mode families (where the seeds are solved).
+    """Starting modes of every problem: from the given results, else the in-vacuum modes
+    M̂⁻¹K̂φ = Ω²φ (K̂ with its hysteretic factor), per travelling wave for a tuned rotor, each at
+    its own k = Re Ω/V.  (Not the fixed-k solve at k_R: frozen at the first family's k, the
+    aerodynamic stiffness ∝ 1/k² distorts the higher families so much that some of their modes
+    start with the shape of a lower family and are seeded onto its roots.)  The aerodynamics at
+    the reduced frequencies of the in-vacuum mode families, where the seeds are solved, come in
+    one evaluation.
 
     Returns the jobs' problem indices, Ω², unit eigenvectors (n_jobs, m) and k = Re Ω/V.  A
     given (blade-coordinate) start of a tuned rotor is split into waves: each of its N·d modes
@@ -384,7 +388,8 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
 
     Solves the frozen problem of the module docstring at k = Im(s)/V for every mode:
 
-    1. start: the given results, else the full fixed-k eigen solve at k_R (eq.63);
+    1. start: the given results, else the in-vacuum modes, each at its own k (see
+       :func:`_start_states`); a tuned rotor is solved per travelling wave (below);
     2. seed: the modes of each operating point are grouped by reduced frequency (blade-mode
        families); one full eigen solve per group at its k and a one-to-one (Hungarian)
        assignment of modes to eigenpairs, so no two modes start on one branch;
@@ -400,6 +405,13 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
        eigenvectors) are re-seeded with their whole group from the full frozen problem and
        iterated again, so every mode is a distinct root (else AnalysisError).
 
+    A tuned rotor (its structural coupling included) is solved per travelling wave: its N·d
+    equations split exactly into N d×d problems, one per β_n, with M̂_b + ΔM̂(β_n),
+    K̂_b(1+jg) + ΔK̂(β_n) and k²A(β_n, k) (eq.13, 17).  Steps 2-4 then work inside each wave,
+    so a mode can only meet the d - 1 other roots of its own wave, never the N - 1 nearly
+    equal roots of the same family in the other waves, and each local solve is O(d³); the
+    eigenvectors are returned in blade coordinates (q̄ e^{jiβ_n}/√N on blade i).
+
     An aperiodic mode (k = 0 and a real pair s = ±√(-Ω²)) is reported by its less stable root.
     Static divergence, which no oscillatory mode shows, is checked on the static aeroelastic
     stiffness (aerodynamics at k = 0, evaluated along with the first call) and returned in
@@ -410,7 +422,8 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
     rotors : sequence of Rotor
         Operating points differing only in the flow (:meth:`Rotor.with_flow`).
     starts : sequence of EigenResult or None, optional
-        Initial modes per operating point (vectors, frequencies); None: fixed-k at k_R.
+        Initial modes per operating point (vectors in blade coordinates, frequencies); None: the
+        in-vacuum modes.
     tol : float
         Relative convergence of k.
 
@@ -421,7 +434,8 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
         evaluated point, or the root of the quadratic through the last three; the eigenvector
         is then the one at the last evaluated k, within ~1e-6); ``divergence`` as in
         :class:`~cascade_sim.flutter.EigenResult`; ``info`` has ``iterations``,
-        ``aero_evaluations``, ``restarts`` and ``fallbacks``.
+        ``aero_evaluations``, ``restarts``, ``fallbacks`` and ``travelling_waves`` (True: solved
+        per wave).
     """
     rotors = list(rotors)
     if not rotors:
@@ -480,7 +494,7 @@ def pk_many(rotors: Sequence[Rotor], source: AeroSource, starts: Sequence[EigenR
 
 
 def _conflicts(vel: NDArray, lam: NDArray, x: NDArray) -> list[tuple[int, int, int]]:
-    """(operating point, mode, mode) for every pair of modes sitting on one root."""
+    """(problem, job, job) for every pair of modes of one problem sitting on one root."""
     out = []
     for v in np.unique(vel):
         j = np.flatnonzero(vel == v)
@@ -507,7 +521,8 @@ def _seed(prob: _PkProblem, vel: NDArray, lam: NDArray, x: NDArray, k: NDArray,
           jobs: NDArray) -> tuple[NDArray, NDArray]:
     """Give the jobs distinct eigenpairs of the full frozen problem (in place).
 
-    The jobs of each operating point are grouped by reduced frequency (a blade-mode family);
+    The jobs of each problem (operating point; travelling wave of a tuned rotor) are grouped
+    by reduced frequency (a blade-mode family);
     each group gets one full eigen solve at its median k (all groups in one aerodynamic
     evaluation) and a one-to-one (Hungarian) assignment of its modes to eigenpairs on the
     eigenvector correlation and the distance in Ω²; k then takes the fixed-point step Re Ω/V.
