@@ -120,8 +120,8 @@ def test_pk_beam_fan_sweep_and_warm_starts(fan6):
 def test_pk_beam_fan_agrees_with_state_space_and_fixed_k(fan6):
     # State space (roger-opt, 4 lags; aerodynamics continued to complex s) against p-k (frozen at
     # k = Re Ω/V): they differ at first order in ζ, ζ·k∂A/∂k/(μM), plus the fit error (rms 3e-4).
-    # Every p-k root is paired one-to-one with a state-space root (all roots with Im s > 0, not
-    # statespace_eigen's pick, which is matched to the fixed-k k_R estimate).  Bounds per mode:
+    # Every p-k root is paired one-to-one with a state-space root (all roots with Im s > 0).
+    # Bounds per mode:
     # |Δs|/|s| ≤ 5e-4 + 0.2|ζ| and |Δζ| ≤ 3e-4 + 0.08|ζ|; measured (max of (|Δ| − offset)/|ζ|)
     # 0.123 and 0.048 at |ζ| up to 0.124 (18 blades: 0.152 and 0.080).
     m, r, src = fan6
@@ -135,6 +135,11 @@ def test_pk_beam_fan_agrees_with_state_space_and_fixed_k(fan6):
     zeta_ss = -s_ss[a].real / np.abs(s_ss[a])
     assert np.all(d[a, b] / np.abs(res.s[b]) <= 5e-4 + 0.2 * z[b])
     assert np.all(np.abs(zeta_ss - res.damping_ratio[b]) <= 3e-4 + 0.08 * z[b])
+    # statespace_eigen's pick (matched to p-k) takes exactly those structural roots; matched to
+    # fixed-k at k_R it took 10 lag roots (ζ ≈ 1, Im s ≈ 0) of the 18-blade fan as modes
+    pick = ss.statespace_eigen(ss.rotor_statespace(r, fit), r, src)
+    assert _one_to_one(np.sort_complex(pick.s), np.sort_complex(s_ss[a])) < 1e-12
+    assert np.abs(pick.damping_ratio).max() < 0.5
     # fixed-k at the mode's own k has the aerodynamic term Ω²Q/(μk²) where p-k has
     # (Re Ω)²Q/(μk²): first order in ζ, |Δs|/|s| ≈ |ζ|·|aerodynamic share of the modal mass|.
     # Bound 0.3|ζ| (measured 0.25|ζ|, 18 blades 0.21|ζ|); a mode with ζ → 0 agrees exactly.

@@ -54,7 +54,7 @@ from numpy.typing import NDArray
 from . import fitdata, rfa
 from .aero.source import AeroSource
 from .config import Model
-from .errors import FitError, FitWarning, ModelError
+from .errors import AnalysisError, FitError, FitWarning, ModelError
 from .fitdata import FitGrid, valid_frequency
 from .rotor import Rotor
 from .transforms import circulant
@@ -587,7 +587,7 @@ def statespace_eigen(sys: ct.StateSpace, rotor: Rotor, source: AeroSource | None
 
     The model has N·d structural (aeroelastic) root pairs among its 2N·d + lag-state
     roots.  They are picked by matching the roots with Im s > 0 to a frequency-domain
-    estimate of the modes (the fixed-k solution, eq.63, when ``source`` is given; the
+    estimate of the modes (the p-k solution when ``source`` is given and p-k converges; the
     in-vacuum modes otherwise): a Hungarian assignment on the eigenvector correlation
     of the displacement part (MAC) and on the distance in the s-plane.  s is
     nondimensionalised by ω_R; eigenvectors are returned in the nondimensional blade
@@ -595,7 +595,7 @@ def statespace_eigen(sys: ct.StateSpace, rotor: Rotor, source: AeroSource | None
     """
     from scipy.optimize import linear_sum_assignment
 
-    from .flutter import EigenResult, _mac, fixed_k
+    from .flutter import EigenResult, _mac, pk
 
     lam, V = np.linalg.eig(np.asarray(sys.A))
     nq = rotor.size
@@ -603,8 +603,16 @@ def statespace_eigen(sys: ct.StateSpace, rotor: Rotor, source: AeroSource | None
     s_all = lam / rotor.omega_ref
     cand = np.flatnonzero(lam.imag > 1e-9 * np.abs(lam).max())
     vq = V[:nq][:, cand] * Sq[:, None]
+    ref = None
     if source is not None:
-        ref = fixed_k(rotor, source)
+        # p-k (every mode at its own k) is the frequency-domain counterpart of the fitted
+        # model; fixed-k at k_R misplaces the higher mode families of a multi-mode blade
+        # (a beam fan's 3F/1T roots land at 1F's frequency) and the pick then takes lag roots
+        try:
+            ref = pk(rotor, source)
+        except AnalysisError:
+            ref = None
+    if ref is not None:
         s_ref, v_ref = ref.s, ref.vectors
     else:
         from .flutter import structural_modes
