@@ -1,5 +1,17 @@
 """Forced response of a mistuned rotor to an engine-order gust, the amplification factor
-and Whitehead's (1966) bound (1+√N)/2."""
+and Whitehead's (1966) bound (1+√N)/2, with the blades coupled by the air and, when the
+rotor has one (:mod:`cascade_sim.structure.coupling`), by the disk and shroud.
+
+Whitehead's bound is a theorem (Whitehead 1966, 1998) when: one coordinate per blade;
+the dynamic stiffness of the whole assembly is Z(Ω) = H(Ω) + jγ(Ω) I with H Hermitian
+(any mass or stiffness mistuning, any conservative coupling: structural springs and
+masses without loss factor, aerodynamic coupling whose Im ℓ(β) is the same for every β)
+and γ the same for every blade and travelling wave (uniform damping: no stiffness
+mistuning of a structurally damped blade, no coupling loss factor); and forcing of equal
+amplitude on every blade (an engine-order excitation).  Then the energy balance
+γ|q|² = Im(qᴴf) bounds max_i |q_i| by (1+√N)/2 · |f_i|/γ, the tuned peak.  Outside that
+setting (several modes per blade, non-uniform damping) the bound is not guaranteed.
+"""
 
 from __future__ import annotations
 
@@ -68,6 +80,8 @@ class ForcedKernel:
     spline: CubicSpline | None = None
     omega_range: tuple[float, float] = (0.0, np.inf)
     max_spread: float = np.inf
+    dM: NDArray[np.float64] | None = None   # coupling ΔM in blade coordinates (n, n), None: uncoupled
+    dK: NDArray[np.complex128] | None = None  # coupling ΔK(1+jg_c) in blade coordinates
 
     @classmethod
     def from_rotor(cls, rotor: Rotor, source: AeroSource, engine_order: int, dof: str | None = None,
@@ -90,15 +104,20 @@ class ForcedKernel:
         Ksec = rotor.section_stiffness() * (1.0 + 1j * rotor.damping)[:, None]
         common = dict(n_blades=N, n_dof=rotor.n_dof, Msec=rotor.section_mass(), Ksec=Ksec, beta_index=nb,
                       dof=rotor.dofs.index(dof))
+        if rotor.is_coupled:
+            dM, dK = rotor.coupling.blade_matrices(hysteretic=True)
+            common.update(dM=np.asarray(dM, dtype=float), dK=np.asarray(dK, dtype=complex))
         if k is not None:
             k = float(k)
             motion, gust = rotor.aero_k2l(source, k)
             phase = np.exp(1j * interblade_phases(N)[nb] * np.arange(N))
             force = (phase[:, None] * (gust[0, nb] / k**2)[None, :] / mu).reshape(-1)
             La = aero_matrix_blade(motion[0] / k**2) / mu
-            om = StabilityKernel(N, rotor.n_dof, La, common["Msec"], Ksec, np.array([k]), form="eq63").omegas()
+            om = (coupled_omegas(rotor, source, k) if rotor.is_coupled else
+                  StabilityKernel(N, rotor.n_dof, La, common["Msec"], Ksec, np.array([k]), form="eq63").omegas())
             return cls(La=La, force=force, k=k, band=_band(om), **common)
-        om = StabilityKernel.from_rotor(rotor, source).omegas()
+        om = (coupled_omegas(rotor, source) if rotor.is_coupled
+              else StabilityKernel.from_rotor(rotor, source).omegas())
         band = _band(om)
         width = 8 * max(band[2], 1e-4)
         lo = max(1e-3, band[0] * (1 - 1.5 * max_spread) - 2 * width)
@@ -156,7 +175,23 @@ class ForcedKernel:
         K = np.zeros((S, N, d, N, d), dtype=complex)
         M[:, idx, :, idx, :] = (1.0 + eps.T)[:, :, None, None] * self.Msec
         K[:, idx, :, idx, :] = (1.0 + dlt.T)[:, :, None, None] * self.Ksec
-        return M.reshape(S, N * d, N * d), K.reshape(S, N * d, N * d)
+        M, K = M.reshape(S, N * d, N * d), K.reshape(S, N * d, N * d)
+        if self.dM is not None:
+            M, K = M + self.dM[None], K + self.dK[None]
+        return M, K
+
+    def solve(self, M: ArrayLike, K: ArrayLike, Omega: ArrayLike) -> NDArray[np.complex128]:
+        """Complex response q̄ (n_Ω, N, d) of one structure given by its whole matrices.
+
+        ``M``, ``K`` (n, n): the assembly's nondimensional mass and (complex, with 1+jg)
+        stiffness in blade coordinates, coupling included (e.g. ``rotor.mass_matrix()``,
+        ``rotor.stiffness_matrix()`` of a rotor with any mistuning, per-mode included);
+        solves [K − Ω²(M + [A]/μ)] q̄ = (Ω²/μ) A_w e^{jiβ_E} per unit w̄/U at each Ω.
+        """
+        Om = np.atleast_1d(np.asarray(Omega, dtype=float))
+        Q, f = self.aero(Om)
+        Z = np.asarray(K)[None] - (Om**2)[:, None, None] * np.asarray(M)[None] - Q
+        return np.linalg.solve(Z, f[..., None])[..., 0].reshape(Om.size, self.n_blades, self.n_dof)
 
     def _Z(self, eps: NDArray, dlt: NDArray, Omega: NDArray) -> tuple[NDArray, NDArray]:
         """Dynamic stiffness (S, n_Ω, n, n) and the force (n_Ω, n)."""
@@ -249,6 +284,25 @@ class ForcedKernel:
         return float(self.peak(None, None, window or self.window())[0])
 
 
+def coupled_omegas(rotor: Rotor, source: AeroSource, k: float | None = None) -> NDArray[np.complex128]:
+    """Eigenvalues Ω (N·d,) of the tuned coupled assembly, nodal diameter by nodal diameter.
+
+    Per travelling wave β_n (the coupling and the aerodynamics are block-diagonal there)::
+
+        [K̂(1+jg) + ΔK̂(β_n)(1+jg_c)] q̄ = Ω² [M̂ + ΔM̂(β_n) + A(β_n, k)/μ] q̄
+
+    with the aerodynamics frozen at ``k`` (default k_R, the seed's eq.63 choice).
+    """
+    k = rotor.k_ref if k is None else float(k)
+    dMb, dKb = rotor.coupling_blocks(hysteretic=True)
+    motion, _ = rotor.aero_k2l(source, k)
+    A = motion[0] / k**2
+    Ks = rotor.section_stiffness() * (1.0 + 1j * rotor.damping)[:, None]
+    M = rotor.section_mass()[None] + dMb + A / rotor.mass_ratio
+    lam = np.linalg.eigvals(np.linalg.solve(M, Ks[None] + dKb))
+    return np.sqrt(lam.astype(complex)).ravel()
+
+
 def _band(om: NDArray) -> tuple[float, float, float]:
     return float(om.real.min()), float(om.real.max()), float(np.abs(om.imag).max())
 
@@ -327,12 +381,14 @@ def worst_case_amplification(kernel: ForcedKernel, rms: float, kind: str = "mass
     k0 = complex(kernel.Ksec[0, 0])
     e0 = np.zeros(N)
     e0[0] = 1
+    dM = np.zeros((N, N)) if kernel.dM is None else kernel.dM  # structural coupling (tuned)
+    dK = np.zeros((N, N)) if kernel.dK is None else kernel.dK
 
     def solve(x, Om):
         eps, dlt = (x, np.zeros(N)) if kind == "mass" else (np.zeros(N), x)
         Q, f, dQ, df = (v[0] for v in kernel.aero(Om, derivative=True))  # Ω²[A]/μ, force and d/dΩ
-        M = np.diag((1 + eps) * m0)
-        Z = np.diag((1 + dlt) * k0) - Om**2 * M - Q
+        M = np.diag((1 + eps) * m0) + dM
+        Z = np.diag((1 + dlt) * k0) + dK - Om**2 * M - Q
         dZ_dOm = -2 * Om * M - dQ
         q = np.linalg.solve(Z, f)
         u = np.linalg.solve(Z.T, e0)

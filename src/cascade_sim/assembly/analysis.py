@@ -1,0 +1,189 @@
+"""Result objects of the ``modes`` and ``response`` commands (a Python API: the CLI only
+parses, prints and writes).  ``.to_json()`` is the dict the CLI writes (strict JSON: a
+value that does not exist is null, with a note), ``.plot(dir)`` writes the figures."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..aero.source import AeroSource
+from ..errors import AnalysisError
+from ..mistuning.forced import ForcedKernel, whitehead_bound
+from ..mistuning.patterns import random_pattern
+from ..rotor import Rotor
+from . import plots
+from .mistuned import mistuned_modes
+from .response import peak_of, structure_response
+from .tuned import aero_damping, folded_nd, nodal_diameter_modes, tuned_copy
+
+
+def scattered(rotor: Rotor, rms: float | None, seed: int = 0, kind: str = "stiffness") -> Rotor:
+    """The rotor with random blade mistuning of RMS ``rms`` (seeded) added, or unchanged (None)."""
+    if rms is None:
+        return rotor
+    if not (np.isfinite(rms) and 0 <= rms < 0.3):
+        raise AnalysisError(f"--scatter: RMS {rms!r} must be in [0, 0.3)")
+    x = np.clip(random_pattern(rotor.n_blades, rms, seed), -0.9, 0.9)
+    if kind == "mass":
+        return rotor.with_mistuning(mass=rotor.mass_mistuning + x)
+    return rotor.with_mistuning(stiffness=rotor.stiffness_mistuning + x)
+
+
+@dataclass
+class ModesResult:
+    """Tuned modes per nodal diameter, mistuned assembly modes, aerodynamic damping and
+    the interference diagram of one rotor (:func:`modes_analysis`)."""
+
+    name: str
+    data: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return self.data
+
+    def plot(self, folder: str | Path) -> list[Path]:
+        folder = Path(folder)
+        out = [plots.nd_diagram(self.data, folder / f"{self.name}_nd_diagram.png", f"{self.name}: frequency vs ND")]
+        if self.data.get("interference"):
+            out.append(plots.zzenf_diagram(self.data, folder / f"{self.name}_zzenf.png", f"{self.name}: ZZENF diagram"))
+        if self.data.get("mistuned"):
+            out.append(plots.localisation_plot(self.data, folder / f"{self.name}_localisation.png"))
+        return out
+
+
+def interference(tuned_hz: np.ndarray, n_blades: int, rpm: float, engine_orders: list[int]) -> dict:
+    """ZZENF data: engine order E excites nodal diameter fold(E mod N) at E·rpm/60 Hz; a
+    crossing is a family whose tuned frequency at that ND is within 5 % of it (a linear
+    interpolation of the engine-order line between speeds would give the exact crossing
+    speed; the diagram is for one speed)."""
+    eo = [int(e) for e in engine_orders]
+    nd = [int(folded_nd(e, n_blades)) for e in eo]
+    fx = [e * rpm / 60.0 for e in eo]
+    cross = []
+    for e, n, f in zip(eo, nd, fx):
+        for p in range(tuned_hz.shape[1]):
+            if f > 0 and abs(tuned_hz[n, p] - f) < 0.05 * f:
+                cross.append({"engine_order": e, "nodal_diameter": n, "family": p,
+                              "frequency_hz": float(tuned_hz[n, p]), "excitation_hz": f})
+    return {"rpm": float(rpm), "engine_orders": eo, "excited_nd": nd, "excitation_hz": fx, "crossings": cross}
+
+
+def modes_analysis(rotor: Rotor, source: AeroSource | None = None, name: str = "rotor",
+                   aero: str | None = "fixed-k", rpm: float | None = None,
+                   engine_orders: list[int] | None = None, n_shapes: int = 6) -> ModesResult:
+    """Frequencies per nodal diameter (tuned, eq.1 of :mod:`.tuned`), the mistuned assembly's
+    modes with localisation (:mod:`.mistuned`; the rotor's own mistuning), aerodynamic
+    damping per ND (``aero`` "fixed-k" or "pk", None: none) and, with ``rpm``, the ZZENF
+    data for ``engine_orders`` (default 0..2N)."""
+    tm = nodal_diameter_modes(rotor)
+    N, P = tm.omega.shape
+    d = {"model": name, "n_blades": N, "n_coordinates": P, "coordinates": list(rotor.dofs),
+         "coupled": rotor.is_coupled, "reference_frequency_hz": rotor.omega_ref / (2 * np.pi),
+         "tuned": {"wave": list(range(N)), "nodal_diameter": tm.nodal_diameters.tolist(),
+                   "frequency_hz": tm.frequency_hz.tolist(), "omega": tm.omega.tolist()}}
+    if source is not None and aero:
+        ad = aero_damping(rotor, source, aero, tuned=tm)
+        d["aero_damping"] = {"method": aero, "damping_ratio": ad.zeta.tolist(), "reduced_frequency": ad.k.tolist(),
+                             "frequency_hz": (ad.omega.real * rotor.omega_ref / (2 * np.pi)).tolist(),
+                             "converged": ad.converged.tolist()}
+    if not rotor.is_tuned:
+        am = mistuned_modes(rotor)
+        ns = min(int(n_shapes), am.omega.size)
+        j = np.argsort(-am.localisation)[:ns]
+        d["mistuned"] = {"frequency_hz": am.frequency_hz.tolist(), "localisation": am.localisation.tolist(),
+                         "participation": am.participation.tolist(), "dominant_nd": am.dominant_nd.tolist(),
+                         "blade_energy": am.energy.tolist(),
+                         "most_localised": [{"mode": int(i), "frequency_hz": float(am.frequency_hz[i]),
+                                             "shape": am.shapes[i].tolist()} for i in j]}
+    if rpm is not None:
+        eos = list(range(0, 2 * N + 1)) if engine_orders is None else list(engine_orders)
+        d["interference"] = interference(tm.frequency_hz, N, rpm, eos)
+    return ModesResult(name=name, data=d)
+
+
+def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool, str]:
+    """Whether the rotor (with mistuning of ``kind``) is in the setting where Whitehead's
+    bound is a theorem (:mod:`cascade_sim.mistuning.forced`), and why not."""
+    if rotor.n_dof != 1:
+        return False, f"{rotor.n_dof} coordinates per blade (the theorem is for one)"
+    if rotor.coupling is not None and rotor.coupling.loss_factor:
+        return False, "the coupling has a loss factor (damping not uniform over nodal diameters)"
+    if kind != "mass" and np.any(rotor.damping):
+        return False, "stiffness mistuning of a structurally damped blade (damping not uniform over blades)"
+    motion, _ = rotor.aero_k2l(source, rotor.k_ref)
+    im = motion[0, :, 0, 0].imag
+    if np.ptp(im) > 1e-9 * max(1e-300, np.abs(motion[0, :, 0, 0]).max()):
+        return False, "aerodynamic damping differs between travelling waves (Im A(β) not uniform)"
+    return True, "one coordinate per blade, conservative coupling, uniform damping, engine-order forcing"
+
+
+@dataclass
+class ResponseResult:
+    """Engine-order forced response sweep of a rotor (:func:`response_analysis`)."""
+
+    name: str
+    data: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return self.data
+
+    def plot(self, folder: str | Path) -> list[Path]:
+        folder = Path(folder)
+        return [plots.response_plot(self.data, folder / f"{self.name}_response_eo{self.data['engine_order']}.png")]
+
+
+def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega: ArrayLike | None = None,
+                      name: str = "rotor", dof: str | None = None, samples: int = 0, rms: float = 0.01,
+                      kind: str = "stiffness", seed: int = 0) -> ResponseResult:
+    """Forced response of ``rotor`` (its own mistuning, coupling) to engine order ``engine_order``
+    over ``omega`` (Ω = ω/ω_R; default a band about the tuned resonances), the tuned
+    response, amplification, Whitehead's bound and, with ``samples`` > 0, Monte Carlo
+    amplification of random ``kind`` scatter of RMS ``rms`` added to the rotor's mistuning."""
+    om_req = None if omega is None else np.asarray(omega, dtype=float)
+    if om_req is not None and (om_req.ndim != 1 or om_req.size < 2 or np.any(om_req <= 0)):
+        raise AnalysisError("the sweep needs at least 2 positive frequencies")
+    rng = None if om_req is None else (float(om_req.min()), float(om_req.max()))
+    ker = ForcedKernel.from_rotor(rotor, source, engine_order, dof, omega_range=rng)
+    if om_req is None:
+        lo, hi = ker.window(min(0.3, 2 * _spread(rotor)))
+        om_req = np.linspace(lo, hi, 801)
+    w = (float(om_req.min()), float(om_req.max()))
+    amp = structure_response(ker, rotor, om_req)
+    tuned = tuned_copy(rotor)
+    t_amp = structure_response(ker, tuned, om_req)[:, 0]
+    pk, om_pk = peak_of(lambda o: structure_response(ker, rotor, o), w)
+    tpk, tom = peak_of(lambda o: structure_response(ker, tuned, o)[:, :1], w)
+    blade_pk = amp.max(axis=0)
+    ok, why = whitehead_setting(rotor, source, "mass" if not np.any(rotor.stiffness_mistuning) else "stiffness")
+    hz = rotor.omega_ref / (2 * np.pi)
+    d = {"model": name, "engine_order": int(engine_order), "dof": rotor.dofs[ker.dof], "n_blades": rotor.n_blades,
+         "coupled": rotor.is_coupled, "frequency_hz": (om_req * hz).tolist(), "omega": om_req.tolist(),
+         "blade_amplitude": amp.tolist(), "tuned_amplitude": t_amp.tolist(), "blade_peak": blade_pk.tolist(),
+         "peak": pk, "peak_frequency_hz": om_pk * hz, "tuned_peak": tpk, "tuned_peak_frequency_hz": tom * hz,
+         "amplification": pk / tpk, "whitehead_bound": whitehead_bound(rotor.n_blades),
+         "whitehead_theorem_applies": ok, "whitehead_note": why,
+         "mass_mistuning": rotor.mass_mistuning.tolist(), "stiffness_mistuning": rotor.stiffness_mistuning.tolist()}
+    if samples:
+        X = np.clip(random_pattern(rotor.n_blades, rms, seed, size=int(samples)), -0.5, 0.5)
+        e0, s0 = rotor.mass_mistuning, rotor.stiffness_mistuning
+        eps, dlt = (e0 + X, np.broadcast_to(s0, X.shape)) if kind == "mass" else (np.broadcast_to(e0, X.shape), s0 + X)
+        if rotor.mode_mistuning is not None:
+            raise AnalysisError("Monte Carlo scatter on top of per-mode mistuning is not supported; "
+                                "drop [mistuning] mode_stiffness or --samples")
+        a, _ = ker.peak(eps, dlt, w)
+        a = a / tpk
+        d["montecarlo"] = {"samples": int(samples), "rms": float(rms), "kind": kind, "seed": int(seed),
+                           "mean": float(a.mean()), "max": float(a.max()), "p95": float(np.percentile(a, 95)),
+                           "exceeds_bound": int(np.sum(a > whitehead_bound(rotor.n_blades))),
+                           "amplification": a.tolist()}
+    return ResponseResult(name=name, data=d)
+
+
+def _spread(rotor: Rotor) -> float:
+    """A measure of the rotor's relative frequency scatter (for the default band)."""
+    mm = 0.0 if rotor.mode_mistuning is None else float(np.abs(rotor.mode_mistuning).max())
+    return max(float(np.abs(rotor.mass_mistuning).max(initial=0)), float(np.abs(rotor.stiffness_mistuning).max(initial=0)),
+               mm, 0.02)

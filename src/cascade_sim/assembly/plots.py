@@ -1,0 +1,124 @@
+"""Figures of the bladed-disk analyses: frequency against nodal diameter (tuned, mistuned
+overlaid), the interference (ZZENF) diagram with engine orders, mode localisation and the
+forced response sweep."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def nd_diagram(data: dict, path: Path, title: str = "") -> Path:
+    """Tuned frequency of every family against nodal diameter; the mistuned assembly's
+    frequencies overlaid at their dominant nodal diameter (marker size: localisation)."""
+    from ..plots import _plt, _save
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    nd = np.asarray(data["tuned"]["nodal_diameter"])
+    F = np.asarray(data["tuned"]["frequency_hz"])
+    half = nd.size // 2 + 1
+    for p in range(F.shape[1]):
+        ax.plot(nd[:half], F[:half, p], "-o", ms=4, lw=1.5, label=f"family {p} (tuned)")
+    mis = data.get("mistuned")
+    if mis:
+        loc = np.asarray(mis["localisation"])
+        ax.scatter(mis["dominant_nd"], mis["frequency_hz"], s=10 + 200 * loc, facecolors="none",
+                   edgecolors="C3", lw=0.8, label="mistuned (size: localisation)")
+    ax.set_xlabel("nodal diameter")
+    ax.set_ylabel("frequency (Hz)")
+    ax.set_title(title or "frequency against nodal diameter")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def zzenf_diagram(data: dict, path: Path, title: str = "") -> Path:
+    """Zig-zag excitation (ZZENF / SAFE) diagram: the tuned families against nodal
+    diameter and the engine-order excitation E·rpm/60 drawn at nodal diameter fold(E)
+    (the zig-zag); a crossing is a resonance of the assembly with that engine order."""
+    from ..plots import _plt, _save
+
+    plt = _plt()
+    z = data["interference"]
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    nd = np.asarray(data["tuned"]["nodal_diameter"])
+    F = np.asarray(data["tuned"]["frequency_hz"])
+    half = nd.size // 2 + 1
+    for p in range(F.shape[1]):
+        ax.plot(nd[:half], F[:half, p], "-", lw=1.8, label=f"family {p}")
+    E = np.asarray(z["engine_orders"])
+    ax.plot(z["excited_nd"], np.asarray(z["excitation_hz"]), "--", color="0.4", lw=0.9,
+            label=f"engine orders at {z['rpm']:g} rpm")
+    for e, n, f in zip(E, z["excited_nd"], z["excitation_hz"]):
+        ax.text(n, f, f" {e}", fontsize=6, color="0.35")
+    for c in z["crossings"]:
+        ax.plot(c["nodal_diameter"], c["frequency_hz"], "o", mfc="none", mec="C3", ms=7)
+    ax.set_ylim(0, 1.15 * F.max())
+    ax.set_xlabel("nodal diameter")
+    ax.set_ylabel("frequency (Hz)")
+    ax.set_title(title or "interference (ZZENF) diagram")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return _save(fig, path)
+
+
+def localisation_plot(data: dict, path: Path, title: str = "") -> Path:
+    """Blade energy shares of the most localised mistuned mode and localisation of every mode."""
+    from ..plots import _plt, _save
+
+    plt = _plt()
+    mis = data["mistuned"]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    a1.plot(mis["frequency_hz"], mis["localisation"], "o", ms=4)
+    a1.axhline(1.0 / data["n_blades"], color="0.5", ls=":", label="1/N (spread)")
+    a1.set_xlabel("frequency (Hz)")
+    a1.set_ylabel("energy fraction on the most active blade")
+    a1.legend(fontsize=8)
+    j = int(np.argmax(mis["localisation"]))
+    a2.bar(np.arange(data["n_blades"]), mis["blade_energy"][j])
+    a2.set_xlabel("blade")
+    a2.set_ylabel("energy share")
+    a2.set_title(f"mode {j}, {mis['frequency_hz'][j]:.1f} Hz", fontsize=9)
+    fig.suptitle(title or "localisation of the mistuned modes")
+    return _save(fig, path)
+
+
+def response_plot(data: dict, path: Path, title: str = "") -> Path:
+    """Blade amplitudes across the sweep (mistuned, each blade) with the tuned response."""
+    from ..plots import _plt, _save
+
+    plt = _plt()
+    f = np.asarray(data["frequency_hz"])
+    A = np.asarray(data["blade_amplitude"])
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [2, 1]})
+    a1.semilogy(f, A, lw=0.8, color="C0", alpha=0.6)
+    a1.semilogy(f, data["tuned_amplitude"], "k--", lw=1.5, label="tuned")
+    a1.set_xlabel("frequency (Hz)")
+    a1.set_ylabel(f"|{data['dof']}| per unit w/U")
+    a1.legend(fontsize=8)
+    a1.grid(True, alpha=0.3)
+    a2.bar(np.arange(A.shape[1]), np.asarray(data["blade_peak"]) / data["tuned_peak"])
+    a2.axhline(data["whitehead_bound"], color="C3", ls=":", label="(1+√N)/2")
+    a2.set_xlabel("blade")
+    a2.set_ylabel("peak / tuned peak")
+    a2.legend(fontsize=8)
+    fig.suptitle(title or f"engine order {data['engine_order']}: amplification {data['amplification']:.3f}")
+    return _save(fig, path)
+
+
+def coupling_curve_plot(data: dict, path: Path, title: str = "") -> Path:
+    """Amplification (max and mean over patterns) against the coupling stiffness."""
+    from ..plots import _plt, _save
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    ax.semilogx(data["coupling"], data["max"], "-o", ms=4, label="max")
+    ax.semilogx(data["coupling"], data["mean"], "-s", ms=3, label="mean")
+    ax.set_xlabel("coupling stiffness k_c (nondimensional)")
+    ax.set_ylabel("amplification")
+    ax.set_title(title or f"amplification against coupling (mistuning RMS {data['rms']:g})")
+    ax.grid(True, alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return _save(fig, path)

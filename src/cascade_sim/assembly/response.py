@@ -1,0 +1,95 @@
+"""Engine-order forced response of the coupled, mistuned assembly (frequency domain).
+
+The equations are :class:`cascade_sim.mistuning.forced.ForcedKernel`'s with the tuned
+structural coupling added (ΔM̂, ΔK̂(1+jg_c) in blade coordinates)::
+
+    [K̂_mist + ΔK̂ − Ω² (M̂_mist + ΔM̂ + [A(k_R Ω)]/μ)] q̄ = (Ω²/μ) A_w(β_E) e^{j iβ_E} w̄/U
+
+Amplification = max over blades and the resonance band of |q̄_i| divided by the tuned
+rotor's peak over the same band (Whitehead's bound and when it holds:
+:mod:`cascade_sim.mistuning.forced`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..aero.source import AeroSource
+from ..errors import AnalysisError
+from ..mistuning.forced import ForcedKernel, amplification
+from ..mistuning.patterns import random_pattern
+from ..rotor import Rotor
+from ..structure.coupling import DiskCoupling
+
+
+def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int = 6) -> tuple[float, float]:
+    """max over Ω in ``window`` of max_i fun(Ω)[:, i]: a grid, then ``refine`` zooms of 21
+    points (10× each) about the best sample.  ``fun`` maps Ω (n,) to amplitudes (n, N)."""
+    Om = np.linspace(window[0], window[1], n_coarse)
+    a = fun(Om).max(axis=1)
+    j = int(np.argmax(a))
+    best, om = float(a[j]), float(Om[j])
+    h = Om[1] - Om[0]
+    for _ in range(refine):
+        loc = np.clip(om + h * np.linspace(-1, 1, 21), window[0], window[1])
+        v = fun(loc).max(axis=1)
+        jj = int(np.argmax(v))
+        if v[jj] > best:
+            best, om = float(v[jj]), float(loc[jj])
+        h /= 10.0
+    return best, om
+
+
+def structure_response(kernel: ForcedKernel, rotor: Rotor, Omega: ArrayLike) -> NDArray[np.float64]:
+    """|q̄_i| of the kernel's DOF (n_Ω, N) for the rotor's own full structure (any mistuning,
+    per-mode included; coupling from the rotor)."""
+    q = kernel.solve(rotor.mass_matrix(), rotor.stiffness_matrix(hysteretic=True), Omega)
+    return np.abs(q[..., kernel.dof])
+
+
+@dataclass
+class CouplingCurve:
+    """Amplification against coupling strength at a fixed mistuning level.
+
+    ``coupling`` (n_c,) k_c values; ``max``, ``mean`` (n_c,) over the ``patterns`` (S, N);
+    ``rms`` the mistuning level, ``kind`` mass or stiffness."""
+
+    coupling: NDArray[np.float64]
+    max: NDArray[np.float64]
+    mean: NDArray[np.float64]
+    patterns: NDArray[np.float64]
+    rms: float
+    kind: str
+
+
+def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: int, coupling: ArrayLike,
+                              rms: float, samples: int = 20, kind: str = "stiffness", seed: int = 0,
+                              patterns: ArrayLike | None = None) -> CouplingCurve:
+    """The classic curve: amplification of random patterns of RMS ``rms`` against the
+    neighbour-spring stiffness k_c (:meth:`DiskCoupling.springs`, one value per blade
+    coordinate, nondimensional as K̂) of a 1-coordinate or P-coordinate blade.
+
+    Weak coupling: each blade responds alone at its own frequency, amplitude ≈ tuned
+    (amplification → 1 when the air does not couple either); strong coupling: the waves
+    are far apart and mistuning hardly mixes them (→ 1); in between, mistuning of the
+    order of the coupling's frequency spread localises and amplifies.
+    """
+    if kind not in ("mass", "stiffness"):
+        raise AnalysisError(f"kind = {kind!r}: expected 'mass' or 'stiffness'")
+    kc = np.atleast_1d(np.asarray(coupling, dtype=float))
+    if np.any(~np.isfinite(kc)) or np.any(kc < 0):
+        raise AnalysisError(f"coupling stiffness values must be finite and >= 0, got {kc.tolist()}")
+    N = rotor.n_blades
+    X = (np.asarray(patterns, dtype=float) if patterns is not None
+         else np.clip(random_pattern(N, rms, seed, size=samples), -0.5, 0.5))
+    mx, mn = np.empty(kc.size), np.empty(kc.size)
+    base = rotor.with_mistuning(np.zeros(N), np.zeros(N))
+    for i, k in enumerate(kc):
+        rot = base.with_coupling(DiskCoupling.springs(N, np.full(rotor.n_dof, k)) if k > 0 else None)
+        ker = ForcedKernel.from_rotor(rot, source, engine_order, max_spread=max(0.4, 3 * rms))
+        a = amplification(ker, X, None) if kind == "mass" else amplification(ker, None, X)
+        mx[i], mn[i] = float(np.max(a)), float(np.mean(a))
+    return CouplingCurve(coupling=kc, max=mx, mean=mn, patterns=X, rms=float(rms), kind=kind)

@@ -1,0 +1,153 @@
+"""Reduced-order models of the mistuned coupled assembly in tuned assembly modes.
+
+SNM, subset of nominal modes (Yang & Griffin 1997): the mistuned structure is projected
+onto m tuned assembly modes Φ (:meth:`TunedModes.basis`, mass-normalised travelling
+waves; a family's N waves at least)::
+
+    M_r = Φᴴ M̂ Φ,  K_r = Φᴴ K̂ Φ,      K_r a = Ω² M_r a,   φ ≈ Φ a                (1)
+
+with M̂, K̂ the mistuned blades plus the tuned coupling; for the forced response also the
+aerodynamics and the engine-order force, [K_r − Ω²M_r − Φᴴ Q(Ω) Φ] a = Φᴴ f(Ω).  Exact when
+Φ holds every family (it is then a basis); with one family its error is the coupling of
+the mistuning to the left-out families, second order in mistuning over family spacing.
+
+FMM, the fundamental mistuning model (Feiner & Griffin 2002) for an isolated family
+(its frequencies close, far from every other family's): the eigenvalues Ω² of::
+
+    diag(Ω_n²) + 2 Ω̄ Ê ΔΩ Êᴴ,   (Ê ΔΩ Êᴴ)_{mn} = (1/N) Σ_i ΔΩ_i e^{j i(β_n − β_m)}      (2)
+
+with Ω_n the tuned family's frequencies per wave, Ω̄ their mean and ΔΩ_i the deviation of
+blade i's blade-alone frequency of the family's blade mode from the tuned one (the only
+mistuning data FMM needs: what a blade-by-blade frequency test measures).  Its error is
+of order ΔΩ·(max|Ω_n − Ω̄|/Ω̄) + ΔΩ²/Ω̄ against the full model (eq.2 is SNM on the family
+with the blade's share of every mode's strain energy set to one).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import ArrayLike, NDArray
+
+from ..errors import AnalysisError
+from ..mistuning.forced import ForcedKernel
+from ..rotor import Rotor
+from ..transforms import interblade_phases
+from .tuned import TunedModes, nodal_diameter_modes
+
+
+@dataclass
+class ReducedModel:
+    """SNM reduced model, eq.(1).
+
+    Attributes
+    ----------
+    basis : ndarray (N·P, m) complex   Φ.
+    waves, families : ndarray (m,)     wave and family of each column.
+    mass, stiffness : ndarray (m, m)   M_r, K_r (complex Hermitian; K_r with (1+jg) when
+        built ``hysteretic``, see :func:`snm`).
+    """
+
+    basis: NDArray[np.complex128]
+    waves: NDArray[np.int64]
+    families: NDArray[np.int64]
+    mass: NDArray[np.complex128]
+    stiffness: NDArray[np.complex128]
+    stiffness_damped: NDArray[np.complex128]
+
+    def frequencies(self) -> NDArray[np.float64]:
+        """Ω of eq.(1), ascending (m,)."""
+        lam = sla.eigh(0.5 * (self.stiffness + self.stiffness.conj().T), 0.5 * (self.mass + self.mass.conj().T),
+                       eigvals_only=True)
+        return np.sqrt(np.clip(lam, 0.0, None))
+
+    def modes(self) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+        """(Ω (m,), the modes expanded to blade coordinates Φa (m, N·P))."""
+        lam, a = sla.eigh(0.5 * (self.stiffness + self.stiffness.conj().T), 0.5 * (self.mass + self.mass.conj().T))
+        return np.sqrt(np.clip(lam, 0.0, None)), (self.basis @ a).T
+
+    def response(self, kernel: ForcedKernel, Omega: ArrayLike) -> NDArray[np.complex128]:
+        """Complex forced response q̄ ≈ Φa (n_Ω, N, P) under the kernel's engine order and aerodynamics."""
+        Om = np.atleast_1d(np.asarray(Omega, dtype=float))
+        Q, f = kernel.aero(Om)
+        Ph = self.basis
+        Qr = np.einsum("ia,wij,jb->wab", np.conj(Ph), Q, Ph)
+        fr = f @ np.conj(Ph)
+        Z = self.stiffness_damped[None] - (Om**2)[:, None, None] * self.mass[None] - Qr
+        a = np.linalg.solve(Z, fr[..., None])[..., 0]
+        return (a @ Ph.T).reshape(Om.size, kernel.n_blades, kernel.n_dof)
+
+
+def snm(rotor: Rotor, families: list[int] | None = None, tuned: TunedModes | None = None) -> ReducedModel:
+    """The SNM reduced model of ``rotor`` (its own mistuning, per-mode included), eq.(1).
+
+    Parameters
+    ----------
+    rotor : Rotor
+        Mistuned, with or without coupling.
+    families : list of int, optional
+        The tuned families kept (all N waves of each); default all (exact).
+    tuned : TunedModes, optional
+        The tuned modes, if already computed.
+    """
+    tm = tuned or nodal_diameter_modes(rotor)
+    Ph, waves, fams = tm.basis(families)
+    M = rotor.mass_matrix()
+    K = rotor.stiffness_matrix(hysteretic=False)
+    Kd = rotor.stiffness_matrix(hysteretic=True)
+    H = np.conj(Ph.T)
+    return ReducedModel(basis=Ph, waves=waves, families=fams, mass=H @ M @ Ph, stiffness=H @ K @ Ph,
+                        stiffness_damped=H @ Kd @ Ph)
+
+
+@dataclass
+class FMMResult:
+    """FMM, eq.(2): ``omega`` (N,) ascending, ``eigvecs`` (N, N) (column: amplitudes of the
+    waves n = 0..N−1), the ``family``, Ω̄ (``mean``) and the blade-alone deviations ΔΩ_i."""
+
+    omega: NDArray[np.float64]
+    eigvecs: NDArray[np.complex128]
+    family: int
+    mean: float
+    deviations: NDArray[np.float64]
+
+
+def fmm(rotor: Rotor, family: int = 0, deviations: ArrayLike | None = None,
+        tuned: TunedModes | None = None) -> FMMResult:
+    """The fundamental mistuning model of one isolated family, eq.(2).
+
+    Parameters
+    ----------
+    rotor : Rotor
+        Its coupling gives the tuned family Ω_n; its mistuning gives ΔΩ_i from the
+        blade-alone frequencies (:meth:`Rotor.blade_frequencies`, the family's blade mode
+        taken as the ``family``-th lowest blade-alone mode) unless ``deviations`` is given.
+    family : int
+        The family p (0: lowest).
+    deviations : array_like (N,), optional
+        ΔΩ_i = Ω_i,alone − Ω_alone (nondimensional by ω_R), e.g. measured.
+    """
+    tm = tuned or nodal_diameter_modes(rotor)
+    N, P = tm.omega.shape
+    if not 0 <= int(family) < P:
+        raise AnalysisError(f"family {family}: the blade has families 0..{P - 1}")
+    p = int(family)
+    Om = tm.omega[:, p]
+    if deviations is None:
+        from .tuned import tuned_copy
+
+        dev = rotor.blade_frequencies()[:, p] - tuned_copy(rotor).blade_frequencies()[:, p]
+    else:
+        dev = np.asarray(deviations, dtype=float)
+        if dev.shape != (N,) or not np.all(np.isfinite(dev)):
+            raise AnalysisError(f"FMM deviations: expected {N} finite values, got shape {dev.shape}")
+    mean = float(Om.mean())
+    i = np.arange(N)
+    b = interblade_phases(N)
+    E = np.exp(1j * np.outer(i, b)) / np.sqrt(N)  # column n: wave n over the blades
+    D = np.conj(E.T) @ (dev[:, None] * E)        # (m, n): (1/N) Σ_i ΔΩ_i e^{j i(β_n − β_m)}
+    A = np.diag(Om**2) + 2 * mean * D
+    lam, vec = np.linalg.eigh(0.5 * (A + np.conj(A.T)))
+    return FMMResult(omega=np.sqrt(np.clip(lam, 0.0, None)), eigvecs=vec, family=p, mean=mean, deviations=dev)
