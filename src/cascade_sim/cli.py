@@ -579,6 +579,9 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--plot", metavar="DIR", help="write the Campbell diagram PNG here")
     cb.add_argument("--quiet", action="store_true", help="print nothing")
 
+    from .assembly_cli import register as _register_assembly
+    _register_assembly(sub)  # modes, response (bladed disks)
+
     d = sub.add_parser("demo", help="the main job on the default model, results and plots in --out")
     d.add_argument("model", nargs="?", default=str(Path("models") / "fan14.toml"),
                    help="model file (TOML); default models/fan14.toml")
@@ -687,6 +690,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     raise AnalysisError(f"--engine-orders must be positive integers, got {args.engine_orders}")
                 eos = [int(e) for e in args.engine_orders]
             run_campbell(args.model, speeds, eos, args.json, args.plot, args.quiet, margin=args.margin)
+        elif getattr(args, "run_assembly", None):
+            args.run_assembly(args)
         elif args.command == "demo":
             run_demo(args.model, args.out, args.quiet, args.scenarios)
     except CascadeSimError as exc:
