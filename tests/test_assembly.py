@@ -58,19 +58,20 @@ def test_one_dof_ring_matches_the_closed_form(fan, kc, mc):
 
 
 def test_modal_beam_blade_families_match_the_closed_form(disk):
-    # Reference: the beam blade's modal M̂ = I, K̂ = diag(Ω_p²) and shroud springs diagonal in
-    # the modes (the model file's k_c per mode) keep the modes uncoupled, so family p is the
-    # ring closed form Ω_p²(β) = Ω_p² + 2k̂_p(1 − cos β) (1e-12; the families are sorted,
-    # so the reference is sorted per wave too: 2F and 1T cross near ND 12).
+    # Reference: the beam blade's modal M̂ = I, K̂ = diag(Ω_p²) with disk springs diagonal in
+    # the modes keep the modes uncoupled, so family p is the ring closed form
+    # Ω_p²(β) = Ω_p² + 2k̂_p(1 − cos β) (1e-12; sorted per wave, as the families are).
     rotor, _ = disk
-    tm = asm.nodal_diameter_modes(rotor)
-    kc = np.diag(rotor.coupling.stiffness[1].real) / (2 * (1 - np.cos(interblade_phases(24)[1])))
+    kc = np.array([0.02, 0.3, 0.2, 1.0])
+    tm = asm.nodal_diameter_modes(_ring(rotor, kc))
     b = interblade_phases(24)[:, None]
     ref = np.sort(np.sqrt(np.diag(rotor.section_stiffness())[None] + 2 * (1 - np.cos(b)) * kc[None]), axis=1)
     assert np.allclose(tm.omega, ref, rtol=1e-12)
-    # the file's comment: 1F rises by sqrt(1 + 4·0.02) − 1 ≈ 3.9 % from ND 0 to ND 12 (to 0.1 %,
-    # the springs were rounded to 3 figures)
-    assert tm.omega[12, 0] / tm.omega[0, 0] - 1 == pytest.approx(np.sqrt(1.08) - 1, abs=1e-3)
+    # the shipped file's shroud (a full P×P matrix: its rank-1 tip spring couples the modes):
+    # the rises its comment states, 1F ≈ 9 %, 2F ≈ 4 % from ND 0 to ND 12 (to 0.5 %)
+    t2 = asm.nodal_diameter_modes(rotor)
+    assert t2.omega[12, :2] / t2.omega[0, :2] - 1 == pytest.approx([0.09, 0.04], abs=5e-3)
+    assert np.abs(rotor.coupling.stiffness[12] - np.diag(np.diag(rotor.coupling.stiffness[12]))).max() > 0.1
 
 
 @pytest.mark.parametrize("which", ["fan", "disk"])
@@ -178,18 +179,19 @@ def test_snm_with_every_family_is_the_full_model(disk):
 
 
 def test_snm_on_one_family_within_stated_bounds(disk):
-    # SNM on the isolated 3F family alone (24 of 96 modes): the left-out families are ≥ 2.4×
-    # away in frequency, so the error of the family's frequencies is second order,
-    # ~ (δ Ω²)²/(Ω_3² − Ω_2²) ~ (0.02·156)²/(156−26)/(2Ω) ≈ 1e-3 of... measured 2e-5
-    # relative; bound stated: 1e-4.  Peak forced response (EO 8, the 3F resonance, mode4
-    # amplitude): within 1 % of the full model (the response also has the other families'
-    # quasi-static part, a few per mil here).
+    # SNM on the isolated 3F family alone (24 of 96 modes).  The tuned 3F modes carry other
+    # blade modes only through the shroud's off-diagonal k̂ (≤ 4·0.059 against a spacing
+    # Ω_3² − Ω_2² ≈ 130: ~2e-3 of each); mistuning δ ≤ 3.6 % of K̂_33 = 156 then couples the
+    # families by ~0.01, a second-order shift 0.01²/130 in Ω² ≈ 3e-9 relative in Ω
+    # (measured 2e-9).  Bound stated: 1e-7.  Peak forced response (EO 8, the 3F resonance,
+    # mode4 amplitude): within 1 % of the full model (the left-out families' quasi-static
+    # response, measured 6e-4).
     rotor, src = disk
     fam = 3
     rom = asm.snm(rotor, families=[fam])
     full = asm.mistuned_modes(rotor).omega
     sel = full[3 * 24:]  # the 3F family is the top 24 modes
-    assert np.allclose(rom.frequencies(), sel, rtol=1e-4)
+    assert np.allclose(rom.frequencies(), sel, rtol=1e-7)
     ker = mt.ForcedKernel.from_rotor(rotor, src, 8, dof="mode4", omega_range=(12.5, 12.8))
     w = (12.55, 12.75)
     pk_full, _ = asm.peak_of(lambda o: np.abs(ker.solve(rotor.mass_matrix(), rotor.stiffness_matrix(), o)[..., 3]), w)

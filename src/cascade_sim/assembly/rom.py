@@ -73,7 +73,7 @@ class ReducedModel:
         Om = np.atleast_1d(np.asarray(Omega, dtype=float))
         Q, f = kernel.aero(Om)
         Ph = self.basis
-        Qr = np.einsum("ia,wij,jb->wab", np.conj(Ph), Q, Ph)
+        Qr = np.conj(Ph.T)[None] @ Q @ Ph[None]
         fr = f @ np.conj(Ph)
         Z = self.stiffness_damped[None] - (Om**2)[:, None, None] * self.mass[None] - Qr
         a = np.linalg.solve(Z, fr[..., None])[..., 0]
