@@ -43,6 +43,21 @@ def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int =
     return best, om
 
 
+def eo_window(kernel: ForcedKernel, rotor: Rotor, source: AeroSource, spread: float) -> tuple[float, float]:
+    """The band of the engine order's own wave: its tuned aeroelastic roots Re Ω_E (every
+    family, the coupling included, aerodynamics at k_R) widened by 1.5× the relative
+    frequency ``spread`` of the mistuning and 8 half-power widths, within the kernel's
+    grid.  The mistuned modes an engine order excites lie there (a strongly coupled
+    assembly's other waves are far away; a weakly coupled one has them all close)."""
+    from ..mistuning.forced import coupled_omegas
+
+    om = coupled_omegas(rotor, source).reshape(rotor.n_blades, rotor.n_dof)[kernel.beta_index]
+    width = 8 * max(float(np.abs(om.imag).max()), 1e-4 * float(om.real.max()))
+    lo = float(om.real.min()) * (1 - 1.5 * spread) - width
+    hi = float(om.real.max()) * (1 + 1.5 * spread) + width
+    return max(lo, kernel.omega_range[0], 1e-3), min(hi, kernel.omega_range[1])
+
+
 def structure_response(kernel: ForcedKernel, rotor: Rotor, Omega: ArrayLike) -> NDArray[np.float64]:
     """|q̄_i| of the kernel's DOF (n_Ω, N) for the rotor's own full structure (any mistuning,
     per-mode included; coupling from the rotor)."""
@@ -75,7 +90,11 @@ def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: in
     Weak coupling: each blade responds alone at its own frequency, amplitude ≈ tuned
     (amplification → 1 when the air does not couple either); strong coupling: the waves
     are far apart and mistuning hardly mixes them (→ 1); in between, mistuning of the
-    order of the coupling's frequency spread localises and amplifies.
+    order of the coupling's frequency spread localises and amplifies.  The strong-coupling
+    end falls back to 1 for blade stiffness mistuning (the disk's strain energy is tuned,
+    so the mistuning's share of every mode's stiffness shrinks); mass mistuning acts on the
+    whole kinetic energy and keeps splitting the forced wave's E/−E pair, so its curve
+    need not return to 1 (see the tests).
     """
     if kind not in ("mass", "stiffness"):
         raise AnalysisError(f"kind = {kind!r}: expected 'mass' or 'stiffness'")
@@ -90,6 +109,7 @@ def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: in
     for i, k in enumerate(kc):
         rot = base.with_coupling(DiskCoupling.springs(N, np.full(rotor.n_dof, k)) if k > 0 else None)
         ker = ForcedKernel.from_rotor(rot, source, engine_order, max_spread=max(0.4, 3 * rms))
-        a = amplification(ker, X, None) if kind == "mass" else amplification(ker, None, X)
+        w = eo_window(ker, rot, source, float(np.abs(X).max()))
+        a = amplification(ker, X, None, w) if kind == "mass" else amplification(ker, None, X, w)
         mx[i], mn[i] = float(np.max(a)), float(np.mean(a))
     return CouplingCurve(coupling=kc, max=mx, mean=mn, patterns=X, rms=float(rms), kind=kind)

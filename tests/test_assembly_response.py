@@ -1,0 +1,233 @@
+"""Engine-order forced response of coupled, mistuned bladed disks (cascade_sim.assembly,
+mistuning.forced with the disk coupling), Whitehead's bound with structural coupling, the
+amplification-against-coupling curve, and the ``modes`` / ``response`` commands.
+
+Aerodynamics: ``Reactive`` (as in test_mistuning: ℓ_αα(β) = a0 + c cos β + jb, the same
+Im ℓ for every β — uniform damping, conservative coupling: Whitehead's setting), the
+built-in flat-plate cascade (fan14) and the user's table (compressor24_table).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from cascade_sim import assembly as asm
+from cascade_sim import mistuning as mt
+from cascade_sim.aero import make_source
+from cascade_sim.aero.source import AeroSource, as_beta, as_k
+from cascade_sim.cli import main
+from cascade_sim.config import load_model
+from cascade_sim.rotor import Rotor
+from cascade_sim.structure.coupling import DiskCoupling
+
+from conftest import MODELS
+
+
+class Reactive(AeroSource):
+    """Torsion-only ℓ_αα(β) = a0 + c cos β + j b (b < 0 damps), gust ℓ_αw = 1 (test_mistuning's)."""
+
+    def __init__(self, c: float = 0.0, b: float = -0.003, a0: float = 2.7):
+        self.c, self.b, self.a0 = c, b, a0
+
+    def k2l(self, beta, k):
+        beta, k = as_beta(beta), as_k(k)
+        ell = self.a0 + self.c * np.cos(beta) + 1j * self.b
+        q = np.zeros((beta.size, k.size, 2, 3), dtype=complex)
+        q[:, :, 1, 1] = ell[:, None] * k[None] ** 2
+        q[:, :, 1, 2] = k[None] ** 2
+        return q
+
+
+@pytest.fixture(scope="module")
+def fan():
+    return Rotor.from_model(load_model(MODELS / "fan14.toml"))
+
+
+def _ring(rotor, kc, mc=None, g=0.0):
+    return rotor.with_coupling(DiskCoupling.springs(rotor.n_blades, kc, mc, loss_factor=g))
+
+
+# ============================================================================ the response itself
+@pytest.mark.parametrize("model, kc", [("fan14", [0.01]), ("compressor24_table", [0.005, 0.02])])
+def test_coupled_mistuned_response_is_the_direct_solution(model, kc):
+    # Reference: the whole assembly solved directly at every Ω — the rotor's own M̂, K̂
+    # (block-circulant coupling with its loss factor, mistuned blocks) and the aerodynamics
+    # evaluated at k_R Ω itself (no spline), [A] = E diag(A(β_n)) E⁻¹, force (Ω²/μ)A_w(β_E)e^{jiβ_E}.
+    # The kernel splines the aerodynamics in Ω (1e-7 of |A|, times ≤ 1/(2ζ) near resonance:
+    # 1e-5 as in test_mistuning).  Built-in aero (1 DOF) and the user's table (2 DOF).
+    from cascade_sim.transforms import aero_matrix_blade, interblade_phases
+
+    m = load_model(MODELS / f"{model}.toml")
+    src = make_source(m)
+    N = m.blades
+    r0 = _ring(Rotor.from_model(m), kc, g=0.002)
+    x = mt.random_pattern(N, 0.01, 3)
+    rot = r0.with_mistuning(np.zeros(N), x)
+    E = 3
+    ker = mt.ForcedKernel.from_rotor(r0, src, E)
+    Om = np.linspace(*ker.window(0.03), 40)
+    a = ker.response(None, x, Om)
+    motion, gust = rot.aero_k2l(src, rot.k_ref * Om)
+    kk = (rot.k_ref * Om)[:, None, None, None]
+    La = aero_matrix_blade(motion / kk**2) / rot.mass_ratio
+    ph = np.exp(1j * interblade_phases(N)[E] * np.arange(N))
+    f = (ph[None, :, None] * (gust[:, E] / kk[:, :, 0, 0] ** 2)[:, None, :]).reshape(Om.size, -1) / rot.mass_ratio
+    Z = rot.stiffness_matrix()[None] - (Om**2)[:, None, None] * (rot.mass_matrix()[None] + La)
+    q = np.linalg.solve(Z, ((Om**2)[:, None] * f)[..., None])[..., 0].reshape(Om.size, N, -1)
+    ref = np.abs(q[..., ker.dof])
+    assert np.allclose(a, ref, rtol=1e-5, atol=1e-5 * ref.max())
+    # the whole-matrix path (any mistuning) is the same solve (rounding, 1e-10)
+    assert np.allclose(asm.structure_response(ker, rot, Om), a, rtol=1e-10, atol=1e-12 * a.max())
+    # and the coupling matters: without it the response differs
+    bare = mt.ForcedKernel.from_rotor(Rotor.from_model(m), src, E, omega_range=(Om[0], Om[-1]))
+    assert np.max(np.abs(bare.response(None, x, Om) - a)) > 0.05 * a.max()
+
+
+@pytest.mark.parametrize("kc, mc", [([0.02], None), ([0.02], [0.01])])
+def test_tuned_coupled_response_is_the_waves_closed_form(fan, kc, mc):
+    # Reference: a tuned assembly under engine order E responds in wave E alone:
+    # q̄ = (Ω²/μ)A_w / (k̂ + ΔK̂(β_E) − Ω²(m̂ + ΔM̂(β_E) + A(β_E)/μ)) on every blade, frozen k
+    # (rounding, 1e-11); ΔK̂ = 2(1 − cos β)k_c, ΔM̂ = 2(1 − cos β)m_c.
+    src = Reactive(c=0.7, b=-0.01)
+    r = _ring(fan, kc, mc)
+    E = 4
+    ker = mt.ForcedKernel.from_rotor(r, src, E, k=r.k_ref)
+    Om = np.linspace(0.95, 1.1, 9)
+    a = ker.response(None, None, Om)
+    cb = 2 * (1 - np.cos(2 * np.pi * E / 14))
+    A = (2.7 + 0.7 * np.cos(2 * np.pi * E / 14) - 0.01j)
+    mu, m, k = r.mass_ratio, r.section_mass()[0, 0], r.section_stiffness()[0, 0]
+    ref = np.abs(Om**2 / mu / (k + cb * kc[0] - Om**2 * (m + cb * (mc or [0])[0] + A / mu)))
+    assert np.allclose(a, ref[:, None], rtol=1e-11)
+
+
+# ============================================================================ Whitehead
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(3, 16), rms=st.floats(0.0, 0.08), seed=st.integers(0, 2**31 - 1),
+       kind=st.sampled_from(["mass", "stiffness"]), c=st.floats(0.0, 1.5), b=st.floats(-0.2, -0.001),
+       kc=st.floats(0.0, 0.05), mc=st.floats(0.0, 0.02), order=st.integers(0, 20))
+def test_whitehead_bound_holds_with_structural_coupling(fan, n, rms, seed, kind, c, b, kc, mc, order):
+    # Whitehead's (1966) theorem with the disk: one coordinate per blade; Z(Ω) = H + jγI with
+    # H Hermitian — any mass or stiffness mistuning, neighbour springs and shared masses
+    # without loss factor (real symmetric ΔK, ΔM) and the conservative aerodynamic coupling
+    # (Im ℓ(β) = b for all β) — and γ = Ω²|b|/μ the same for every blade and wave; equal
+    # forcing on every blade (engine order).  The energy balance γ|q|² = Im(qᴴf) gives
+    # max_i|q_i| ≤ (1+√N)/2 · |f_i|/γ, and |f_i|/γ = 1/|b| is the tuned peak (also with the
+    # springs: wave E alone, same γ).  Every frequency of a grid through the band, 16
+    # patterns per example, 1e-9 relative for rounding.
+    rotor = _ring(mt.rotor_with_blades(fan, n), [kc], [mc])
+    ker = mt.ForcedKernel.from_rotor(rotor, Reactive(c=c, b=b), engine_order=order)
+    x = np.clip(mt.random_pattern(n, rms, seed, size=16), -0.5, 0.5)
+    Om = np.linspace(*ker.window(0.2), 301)
+    a = ker.response(x, None, Om) if kind == "mass" else ker.response(None, x, Om)
+    assert a.max() <= mt.whitehead_bound(n) / abs(b) * (1 + 1e-9)
+    assert ker.tuned_peak() == pytest.approx(1 / abs(b), rel=1e-6)  # 6 zooms of 10×: 1e-6
+
+
+def test_whitehead_bound_fails_outside_its_setting_is_flagged(fan):
+    # Outside the theorem's setting the command says so: a coupling loss factor, a
+    # multi-mode blade, β-dependent aerodynamic damping.
+    from cascade_sim.assembly.analysis import whitehead_setting
+
+    assert whitehead_setting(_ring(fan, [0.01]), Reactive(c=1.0), "mass")[0]
+    assert not whitehead_setting(_ring(fan, [0.01], g=0.01), Reactive(), "mass")[0]
+    fp = make_source(load_model(MODELS / "fan14.toml"))
+    assert not whitehead_setting(_ring(fan, [0.01]), fp, "mass")[0]
+    m = load_model(MODELS / "bladed_disk24.toml")
+    assert "coordinates per blade" in whitehead_setting(Rotor.from_model(m), make_source(m), "stiffness")[1]
+
+
+@pytest.mark.parametrize("kc", [1.5e-3, 2e-3])
+def test_worst_case_with_structural_coupling_reaches_the_bound(fan, kc):
+    # Whitehead (1998): the bound is approached for small damping with a mistuning of the order
+    # of the coupling's frequency spread.  Here the coupling is the disk's alone (no
+    # aerodynamic coupling, c = 0): springs k_c = 1.5e-3, 2e-3 of the blade's k̂ ≈ 0.224 spread
+    # the waves by 1.3–1.8 % in Ω², damping ζ ≈ 4e-5, mass RMS 2 %.  The search must reach
+    # within 2 % of (1+√14)/2 (it reaches 99.7–99.8 %) and never exceed it (1e-6: the peak
+    # search's accuracy).  Random patterns stay far below, so the search does the work.
+    ker = mt.ForcedKernel.from_rotor(_ring(fan, [kc]), Reactive(c=0.0, b=-0.003), engine_order=0)
+    wc = mt.worst_case_amplification(ker, 0.02, kind="mass")
+    assert wc.amplification <= wc.bound * (1 + 1e-6)
+    assert wc.amplification >= 0.98 * wc.bound
+    rnd = mt.amplification(ker, mt.random_pattern(14, 0.02, 1, size=30), None)
+    assert rnd.max() < 0.9 * wc.bound
+
+
+# ============================================================================ the classic curve
+@pytest.mark.parametrize("n, order", [(12, 3), (18, 5)])
+def test_amplification_peaks_at_intermediate_coupling(fan, n, order):
+    # The classic curve (e.g. Castanier & Pierre 2006, Fig. 5): at fixed mistuning (RMS 1 %) the
+    # largest amplification over patterns is ~1 for uncoupled blades (each resonates alone;
+    # with uniform damping and no aerodynamic coupling its peak is the tuned one, exactly:
+    # 1e-6 from the peak search) and again ~1 for a stiff disk (mistuning cannot mix waves
+    # far apart; the forced wave's E/−E pair is split by the mistuning's 2E harmonic
+    # k̂δ/√N against a damping γ = Ω²|b|/μ that grows with the disk's stiffness), and largest
+    # in between.  Asserted: the maximum is interior, ≥ 1.15 (measured 1.24–1.38) while both
+    # ends are ≤ 1.05 (at k_c = 1, N = 18, EO 5 the pair splitting is still 17 % of γ: 1.2 —
+    # hence the sweep to k_c = 100).  Blade stiffness mistuning: the disk's strain energy is
+    # tuned (mass mistuning acts on the whole kinetic energy and keeps splitting the pair).
+    kcs = np.r_[0.0, np.logspace(-5, 2, 15)]
+    rot = mt.rotor_with_blades(fan, n)
+    c = asm.amplification_vs_coupling(rot, Reactive(c=0.0, b=-0.05), order, kcs, 0.01, samples=12)
+    assert c.max[0] == pytest.approx(1.0, abs=1e-6)
+    j = int(np.argmax(c.max))
+    assert 0 < j < kcs.size - 1
+    assert c.max[j] >= 1.15 and c.max[1] <= 1.05 and c.max[-1] <= 1.05
+    assert np.all(c.mean <= c.max + 1e-12)
+
+
+# ============================================================================ the commands
+def test_modes_command_writes_strict_json_and_plots(tmp_path, capsys):
+    js = tmp_path / "m.json"
+    assert main(["modes", str(MODELS / "bladed_disk24.toml"), "--json", str(js), "--plot", str(tmp_path),
+                 "--quiet"]) == 0
+    d = json.loads(js.read_text())  # strict: json.loads refuses NaN only with a hook; check below
+    assert "NaN" not in js.read_text() and "Infinity" not in js.read_text()
+    F = np.asarray(d["tuned"]["frequency_hz"])
+    assert F.shape == (24, 4) and d["coupled"]
+    # the JSON's tuned frequencies are the API's (identity)
+    rot = Rotor.from_model(load_model(MODELS / "bladed_disk24.toml"))
+    assert np.allclose(F, asm.nodal_diameter_modes(rot).frequency_hz, rtol=1e-12)
+    assert len(d["mistuned"]["localisation"]) == 96 and d["interference"]["rpm"] == 3500.0
+    for name in ("nd_diagram", "zzenf", "localisation"):
+        assert (tmp_path / f"bladed_disk24_{name}.png").stat().st_size > 1000
+
+
+def test_response_command_on_the_shipped_disk(tmp_path):
+    # EO 8 meets the 3F family at ND 8 (the ZZENF crossing); the mistuned peak is above the
+    # tuned one and the JSON carries both, with the bound flagged as not a theorem (4 modes).
+    js = tmp_path / "r.json"
+    assert main(["response", str(MODELS / "bladed_disk24.toml"), "--engine-order", "8", "--sweep", "484:492:120",
+                 "--dof", "mode4", "--json", str(js), "--plot", str(tmp_path), "--quiet"]) == 0
+    d = json.loads(js.read_text())
+    assert d["amplification"] == pytest.approx(d["peak"] / d["tuned_peak"])
+    assert 1.0 < d["amplification"] < d["whitehead_bound"] and not d["whitehead_theorem_applies"]
+    assert np.asarray(d["blade_amplitude"]).shape == (120, 24)
+    assert (tmp_path / "bladed_disk24_response_eo8.png").exists()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["response", "M", "--engine-order", "3", "--sweep", "5:1:10"], "--sweep"),
+    (["response", "M", "--engine-order", "3", "--sweep", "a:b"], "--sweep"),
+    (["response", "M", "--engine-order", "3", "--rms", "0"], "--rms"),
+    (["modes", "M", "--scatter", "0.5"], "--scatter"),
+    (["modes", "M", "--rpm", "-3"], "--rpm"),
+])
+def test_commands_exit_2_with_one_line(argv, words, capsys):
+    argv = [str(MODELS / "bladed_disk24.toml") if a == "M" else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0]
+
+
+def test_commands_name_the_file_of_a_bad_model(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((MODELS / "bladed_disk24.toml").read_text().replace('model = "springs"', 'model = "glue"'))
+    assert main(["modes", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.toml" in err[0] and "coupling" in err[0]
