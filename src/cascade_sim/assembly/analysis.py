@@ -146,7 +146,7 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
     if om_req is not None and (om_req.ndim != 1 or om_req.size < 2 or np.any(om_req <= 0)):
         raise AnalysisError("the sweep needs at least 2 positive frequencies")
     rng = None if om_req is None else (float(om_req.min()), float(om_req.max()))
-    ker = ForcedKernel.from_rotor(rotor, source, engine_order, dof, omega_range=rng)
+    ker = ForcedKernel.from_rotor(rotor, source, engine_order, dof, omega_range=rng, restrict=rng is not None)
     if om_req is None:
         lo, hi = ker.window(min(0.3, 2 * _spread(rotor)))
         om_req = np.linspace(lo, hi, 801)

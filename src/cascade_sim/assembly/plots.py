@@ -15,17 +15,22 @@ def nd_diagram(data: dict, path: Path, title: str = "") -> Path:
     from ..plots import _plt, _save
 
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, (ax, a2) = plt.subplots(1, 2, figsize=(12, 5))
     nd = np.asarray(data["tuned"]["nodal_diameter"])
     F = np.asarray(data["tuned"]["frequency_hz"])
     half = nd.size // 2 + 1
     for p in range(F.shape[1]):
         ax.plot(nd[:half], F[:half, p], "-o", ms=4, lw=1.5, label=f"family {p} (tuned)")
+        a2.plot(nd[:half], F[:half, p] / F[0, p], "-o", ms=4, lw=1.5, label=f"family {p}")
     mis = data.get("mistuned")
     if mis:
         loc = np.asarray(mis["localisation"])
         ax.scatter(mis["dominant_nd"], mis["frequency_hz"], s=10 + 200 * loc, facecolors="none",
                    edgecolors="C3", lw=0.8, label="mistuned (size: localisation)")
+    a2.set_xlabel("nodal diameter")
+    a2.set_ylabel("frequency / the family's ND 0 frequency")
+    a2.grid(True, alpha=0.3)
+    a2.legend(fontsize=8)
     ax.set_xlabel("nodal diameter")
     ax.set_ylabel("frequency (Hz)")
     ax.set_title(title or "frequency against nodal diameter")
@@ -48,14 +53,18 @@ def zzenf_diagram(data: dict, path: Path, title: str = "") -> Path:
     half = nd.size // 2 + 1
     for p in range(F.shape[1]):
         ax.plot(nd[:half], F[:half, p], "-", lw=1.8, label=f"family {p}")
+    top = 1.15 * F.max()
     E = np.asarray(z["engine_orders"])
-    ax.plot(z["excited_nd"], np.asarray(z["excitation_hz"]), "--", color="0.4", lw=0.9,
+    fx = np.asarray(z["excitation_hz"])
+    keep = fx <= top * 1.5  # the zig-zag up to just above the plot
+    ax.plot(np.asarray(z["excited_nd"])[keep], fx[keep], "--", color="0.4", lw=0.9,
             label=f"engine orders at {z['rpm']:g} rpm")
-    for e, n, f in zip(E, z["excited_nd"], z["excitation_hz"]):
-        ax.text(n, f, f" {e}", fontsize=6, color="0.35")
+    for e, n, f in zip(E, z["excited_nd"], fx):
+        if f <= top:
+            ax.text(n, f, f" {e}", fontsize=6, color="0.35")
     for c in z["crossings"]:
         ax.plot(c["nodal_diameter"], c["frequency_hz"], "o", mfc="none", mec="C3", ms=7)
-    ax.set_ylim(0, 1.15 * F.max())
+    ax.set_ylim(0, top)
     ax.set_xlabel("nodal diameter")
     ax.set_ylabel("frequency (Hz)")
     ax.set_title(title or "interference (ZZENF) diagram")

@@ -86,11 +86,12 @@ class ForcedKernel:
     @classmethod
     def from_rotor(cls, rotor: Rotor, source: AeroSource, engine_order: int, dof: str | None = None,
                    k: float | None = None, max_spread: float = 0.4,
-                   omega_range: tuple[float, float] | None = None) -> "ForcedKernel":
+                   omega_range: tuple[float, float] | None = None, restrict: bool = False) -> "ForcedKernel":
         """The forced problem of ``rotor`` (its own mistuning is ignored) under engine order
         ``engine_order``.  With ``k=None`` the aerodynamic grid covers the tuned rotor's
         resonances widened for mistuning spreads up to ``max_spread`` (see :meth:`window`)
-        and ``omega_range`` if given."""
+        and ``omega_range`` if given (with ``restrict``: ``omega_range`` alone, e.g. a sweep
+        about one resonance of a many-family blade)."""
         N = rotor.n_blades
         nb = int(engine_order) % N
         mu = rotor.mass_ratio
@@ -123,7 +124,8 @@ class ForcedKernel:
         lo = max(1e-3, band[0] * (1 - 1.5 * max_spread) - 2 * width)
         hi = band[1] * (1 + 1.5 * max_spread) + 2 * width
         if omega_range is not None:
-            lo, hi = min(lo, float(omega_range[0])), max(hi, float(omega_range[1]))
+            lo, hi = ((float(omega_range[0]), float(omega_range[1])) if restrict else
+                      (min(lo, float(omega_range[0])), max(hi, float(omega_range[1]))))
         k_lo, k_hi = (float(v) for v in source.k_range())  # a table's grid is not extrapolated
         lo, hi = max(lo, k_lo / rotor.k_ref * (1 + 1e-12)), min(hi, k_hi / rotor.k_ref * (1 - 1e-12))
         if not lo < hi:
