@@ -19,6 +19,8 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/cascade-sim demo models/fan14.toml --out $(OUT) --scenarios scenarios/*.toml
 	MPLBACKEND=Agg $(BIN)/cascade-sim campbell models/fan_blade_beam.toml --json $(OUT)/fan_blade_beam_campbell.json --plot $(OUT)
+	MPLBACKEND=Agg $(BIN)/cascade-sim modes models/bladed_disk24.toml --json $(OUT)/bladed_disk24_modes.json --plot $(OUT)
+	MPLBACKEND=Agg $(BIN)/cascade-sim response models/bladed_disk24.toml --engine-order 8 --sweep 470:505:300 --dof mode4 --json $(OUT)/bladed_disk24_response.json --plot $(OUT)
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q tests
