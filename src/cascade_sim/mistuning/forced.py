@@ -43,7 +43,10 @@ class ForcedKernel:
     The forced form of the aeroelastic equations (divided by m ω_R²; the gust force of
     eq.B4 is πρb²ω² ℓ_w w̄/U)::
 
-        [ (1+δ_i) K̂(1+jg) - Ω² ((1+ε_i) M̂ + [A(k)]/μ) ] q̄ = (Ω²/μ) A_w(β_w, k) e^{j i β_w} w̄/U
+        [ (1+δ_i) K̂(1+jg) + ΔK̂(1+jg_c) - Ω² ((1+ε_i) M̂ + ΔM̂ + [A(k)]/μ) ] q̄ = (Ω²/μ) A_w(β_w, k) e^{j i β_w} w̄/U
+
+    (ΔM̂, ΔK̂: the rotor's tuned disk/shroud coupling in blade coordinates, block-circulant,
+    :mod:`cascade_sim.structure.coupling`; absent for uncoupled blades)
 
     with β_w = 2π r/N for engine order r (blade i sees the wake with phase e^{jiβ_w}) and
     A_w the gust column of the aerodynamic matrix at β_w.  A steady response is harmonic at
@@ -366,7 +369,9 @@ def worst_case_amplification(kernel: ForcedKernel, rms: float, kind: str = "mass
     ∂q̄_0/∂Ω = uᵀ(∂f/∂Ω - ∂Z/∂Ω q̄)).  Blade 0 is no restriction (any blade is blade 0 after
     a rotation of the pattern).  Starts are random patterns symmetric about blade 0
     (Whitehead 1998: the extremal pattern is) and asymmetric ones; the amplification of
-    the best pattern is then re-measured over all blades and frequencies.  1-DOF blades.
+    the best pattern is then re-measured over all blades and frequencies.  1-DOF blades;
+    the kernel's structural coupling (ΔM, ΔK, tuned) enters Z unchanged by the pattern, so
+    the gradients above hold with it.
     """
     starts = _check_count(starts, "starts", "optimisation starts")
     r = _check_rms(rms)
