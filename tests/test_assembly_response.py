@@ -231,3 +231,40 @@ def test_commands_name_the_file_of_a_bad_model(tmp_path, capsys):
     assert main(["modes", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.toml" in err[0] and "coupling" in err[0]
+
+
+def test_response_api_montecarlo_in_whiteheads_setting(fan):
+    # The command's Python API on a coupled 1-DOF rotor in the theorem's setting (springs,
+    # Reactive aero, mass mistuning): it says the theorem applies, and no Monte Carlo sample
+    # exceeds (1+√N)/2 (1e-9).  The base pattern's amplification against a brute-force
+    # reference: the maximum over 200 001 frequencies of the kernel's response times |b|
+    # (the tuned peak is 1/|b| here, exactly); the search refines, so it is ≥ the grid's
+    # value and within 1e-4 of it (grid step 2e-7 against a half-power width ~3e-4).
+    from cascade_sim.assembly.analysis import response_analysis
+
+    x = mt.random_pattern(14, 0.02, 5)
+    rot = _ring(fan, [2e-3]).with_mistuning(mass=x)
+    src = Reactive(c=0.5, b=-0.01)
+    res = response_analysis(rot, src, 2, samples=40, rms=0.02, kind="mass", seed=2)
+    d = res.to_json()
+    assert d["whitehead_theorem_applies"]
+    mc = d["montecarlo"]
+    assert mc["max"] <= d["whitehead_bound"] * (1 + 1e-9) and mc["exceeds_bound"] == 0 and mc["max"] > 1.05
+    ker = mt.ForcedKernel.from_rotor(_ring(fan, [2e-3]), src, 2)
+    Om = np.linspace(d["omega"][0], d["omega"][-1], 200001)
+    ref = max(ker.response(x, None, Om[i:i + 20000]).max() for i in range(0, Om.size, 20000)) * 0.01
+    assert ref * (1 - 1e-12) <= d["amplification"] <= ref * (1 + 1e-4)
+    assert d["tuned_peak"] == pytest.approx(100.0, rel=1e-6)
+
+
+def test_interference_folds_engine_orders_onto_nodal_diameters():
+    # Reference: engine order E excites wave E mod N, nodal diameter min(E mod N, N − E mod N)
+    # (e.g. N = 24: EO 8 → 8, EO 20 → 4, EO 30 → 6, EO 24 → 0, EO 36 → 12), at E·rpm/60 Hz.
+    from cascade_sim.assembly.analysis import interference
+
+    F = np.full((24, 1), 1e9)
+    F[6, 0] = 30 * 3000 / 60.0 * 1.01  # family 0 at ND 6 within 5 % of EO 30's excitation
+    z = interference(F, 24, 3000.0, [8, 20, 30, 24, 36])
+    assert z["excited_nd"] == [8, 4, 6, 0, 12]
+    assert z["excitation_hz"] == pytest.approx([400.0, 1000.0, 1500.0, 1200.0, 1800.0])
+    assert [(c["engine_order"], c["nodal_diameter"]) for c in z["crossings"]] == [(30, 6)]

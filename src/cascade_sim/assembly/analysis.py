@@ -154,8 +154,9 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
     amp = structure_response(ker, rotor, om_req)
     tuned = tuned_copy(rotor)
     t_amp = structure_response(ker, tuned, om_req)[:, 0]
-    pk, om_pk = peak_of(lambda o: structure_response(ker, rotor, o), w)
-    tpk, tom = peak_of(lambda o: structure_response(ker, tuned, o)[:, :1], w)
+    hw = 2 * max(ker.band[2], 1e-6)  # the narrowest half-power width of the tuned assembly
+    pk, om_pk = peak_of(lambda o: structure_response(ker, rotor, o), w, width=hw)
+    tpk, tom = peak_of(lambda o: structure_response(ker, tuned, o)[:, :1], w, width=hw)
     blade_pk = amp.max(axis=0)
     ok, why = whitehead_setting(rotor, source, "mass" if not np.any(rotor.stiffness_mistuning) else "stiffness")
     hz = rotor.omega_ref / (2 * np.pi)
@@ -173,7 +174,7 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
         if rotor.mode_mistuning is not None:
             raise AnalysisError("Monte Carlo scatter on top of per-mode mistuning is not supported; "
                                 "drop [mistuning] mode_stiffness or --samples")
-        a, _ = ker.peak(eps, dlt, w)
+        a, _ = ker.peak(eps, dlt, w, n_coarse=int(min(4001, max(241, 2 * (w[1] - w[0]) / hw))))
         a = a / tpk
         d["montecarlo"] = {"samples": int(samples), "rms": float(rms), "kind": kind, "seed": int(seed),
                            "mean": float(a.mean()), "max": float(a.max()), "p95": float(np.percentile(a, 95)),

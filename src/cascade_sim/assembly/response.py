@@ -19,28 +19,44 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..aero.source import AeroSource
 from ..errors import AnalysisError
-from ..mistuning.forced import ForcedKernel, amplification
+from ..mistuning.forced import ForcedKernel
 from ..mistuning.patterns import random_pattern
 from ..rotor import Rotor
 from ..structure.coupling import DiskCoupling
 
 
-def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int = 6) -> tuple[float, float]:
-    """max over Ω in ``window`` of max_i fun(Ω)[:, i]: a grid, then ``refine`` zooms of 21
-    points (10× each) about the best sample.  ``fun`` maps Ω (n,) to amplitudes (n, N)."""
-    Om = np.linspace(window[0], window[1], n_coarse)
-    a = fun(Om).max(axis=1)
-    j = int(np.argmax(a))
-    best, om = float(a[j]), float(Om[j])
-    h = Om[1] - Om[0]
-    for _ in range(refine):
-        loc = np.clip(om + h * np.linspace(-1, 1, 21), window[0], window[1])
-        v = fun(loc).max(axis=1)
-        jj = int(np.argmax(v))
-        if v[jj] > best:
-            best, om = float(v[jj]), float(loc[jj])
-        h /= 10.0
-    return best, om
+def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int = 6, width: float | None = None,
+            candidates: int = 8, max_points: int = 40001) -> tuple[float, float]:
+    """max over Ω in ``window`` of max_i fun(Ω)[:, i].
+
+    A grid (``n_coarse`` points, or spacing ``width``/2 when a half-power width is given,
+    at most ``max_points``), then ``refine`` zooms of 21 points (10× each) about each of
+    the ``candidates`` highest local maxima of the grid (a mistuned assembly has many
+    narrow peaks; the highest grid sample need not be next to the highest peak).
+    ``fun`` maps Ω (n,) to amplitudes (n, N); it is called on chunks of ≤ 2000 points.
+    """
+    lo, hi = float(window[0]), float(window[1])
+    n = n_coarse if not width else int(min(max_points, max(n_coarse, np.ceil(2 * (hi - lo) / width) + 1)))
+    Om = np.linspace(lo, hi, n)
+    a = np.concatenate([fun(Om[i:i + 2000]).max(axis=1) for i in range(0, n, 2000)])
+    inner = np.flatnonzero((a[1:-1] >= a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    idx = np.unique(np.r_[inner, 0, n - 1])
+    idx = idx[np.argsort(-a[idx])][:candidates]
+    best_i = int(np.argmax(a))
+    best, om_best = float(a[best_i]), float(Om[best_i])
+    h0 = Om[1] - Om[0]
+    for j in idx:
+        om, h, val = float(Om[j]), h0, float(a[j])
+        for _ in range(refine):
+            loc = np.clip(om + h * np.linspace(-1, 1, 21), lo, hi)
+            v = fun(loc).max(axis=1)
+            jj = int(np.argmax(v))
+            if v[jj] > val:
+                val, om = float(v[jj]), float(loc[jj])
+            h /= 10.0
+        if val > best:
+            best, om_best = val, om
+    return best, om_best
 
 
 def eo_window(kernel: ForcedKernel, rotor: Rotor, source: AeroSource, spread: float) -> tuple[float, float]:
@@ -110,6 +126,9 @@ def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: in
         rot = base.with_coupling(DiskCoupling.springs(N, np.full(rotor.n_dof, k)) if k > 0 else None)
         ker = ForcedKernel.from_rotor(rot, source, engine_order, max_spread=max(0.4, 3 * rms))
         w = eo_window(ker, rot, source, float(np.abs(X).max()))
-        a = amplification(ker, X, None, w) if kind == "mass" else amplification(ker, None, X, w)
+        hw = 2 * max(ker.band[2], 1e-6)  # grid step ≤ half the narrowest half-power width
+        nc = int(min(4001, max(241, 2 * (w[1] - w[0]) / hw)))
+        tuned = ker.peak(None, None, w, n_coarse=nc)[0]
+        a = (ker.peak(X, None, w, n_coarse=nc) if kind == "mass" else ker.peak(None, X, w, n_coarse=nc))[0] / tuned
         mx[i], mn[i] = float(np.max(a)), float(np.mean(a))
     return CouplingCurve(coupling=kc, max=mx, mean=mn, patterns=X, rms=float(rms), kind=kind)
