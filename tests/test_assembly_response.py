@@ -268,3 +268,39 @@ def test_interference_folds_engine_orders_onto_nodal_diameters():
     assert z["excited_nd"] == [8, 4, 6, 0, 12]
     assert z["excitation_hz"] == pytest.approx([400.0, 1000.0, 1500.0, 1200.0, 1800.0])
     assert [(c["engine_order"], c["nodal_diameter"]) for c in z["crossings"]] == [(30, 6)]
+
+
+def test_cyclic_modal_model_gives_the_lumped_rings_forced_response():
+    # Second construction: models/cyclic12.toml holds the modes per nodal diameter of a lumped
+    # 12-blade bending-torsion ring whose shroud link makes ΔK̂(β) complex (genuine travelling
+    # waves; models/tables/make_cyclic_modes.py).  With the same mistuning and the flat-plate
+    # cascade, the engine-order response of the cyclic-modes rotor equals the lumped ring's
+    # to 1e-10 (the figure; measured 7e-14: the file's digits suffice), its per-ND
+    # families equal the lumped full assembly's eigenvalues (1e-10, measured 1e-15), and SNM
+    # on the torsion family of the mistuned cyclic model matches its full model within 1e-5
+    # (measured 3e-7: second order in the mistuning's coupling of the bending and torsion
+    # families, 2.6× apart, through the link's mixing of the tuned modes).
+    import sys
+
+    sys.path.insert(0, str(MODELS / "tables"))
+    import make_cyclic_modes
+
+    m = load_model(MODELS / "cyclic12.toml")
+    src = make_source(m)
+    cyc = Rotor.from_model(m)
+    lump = make_cyclic_modes.lumped_rotor()
+    lump = lump.with_coupling(DiskCoupling(lump.coupling.stiffness, lump.coupling.mass,
+                                           loss_factor=cyc.coupling.loss_factor))
+    x = mt.random_pattern(12, 0.02, 7)
+    tm = asm.nodal_diameter_modes(cyc)
+    full = asm.mistuned_modes(lump).omega
+    assert np.allclose(np.sort(tm.omega.ravel()), full, rtol=1e-10)
+    assert np.abs(cyc.coupling.stiffness[1].imag).max() > 1e-3  # complex ΔK̂: a travelling-wave case
+    for E in (2, 5):
+        kc = mt.ForcedKernel.from_rotor(cyc, src, E, dof="torsion")
+        kl = mt.ForcedKernel.from_rotor(lump, src, E, dof="torsion", omega_range=kc.omega_range)
+        Om = np.linspace(*kc.window(0.05), 60)
+        a_c, a_l = kc.response(None, x, Om), kl.response(None, x, Om)
+        assert np.allclose(a_c, a_l, rtol=1e-10, atol=1e-10 * a_l.max())
+    rm = cyc.with_mistuning(stiffness=x)
+    assert np.allclose(asm.snm(rm, [1]).frequencies(), asm.mistuned_modes(rm).omega[12:], rtol=1e-5)
