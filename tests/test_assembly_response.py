@@ -216,6 +216,7 @@ def test_response_command_on_the_shipped_disk(tmp_path):
     (["response", "M", "--engine-order", "3", "--sweep", "a:b"], "--sweep"),
     (["response", "M", "--engine-order", "3", "--rms", "0"], "--rms"),
     (["modes", "M", "--scatter", "0.5"], "--scatter"),
+    (["response", "M", "--engine-order", "8", "--worst-case", "0.01"], "--worst-case"),
     (["modes", "M", "--rpm", "-3"], "--rpm"),
 ])
 def test_commands_exit_2_with_one_line(argv, words, capsys):
@@ -304,3 +305,21 @@ def test_cyclic_modal_model_gives_the_lumped_rings_forced_response():
         assert np.allclose(a_c, a_l, rtol=1e-10, atol=1e-10 * a_l.max())
     rm = cyc.with_mistuning(stiffness=x)
     assert np.allclose(asm.snm(rm, [1]).frequencies(), asm.mistuned_modes(rm).omega[12:], rtol=1e-5)
+
+
+def test_response_command_worst_case_and_the_coupling_curve_outputs(fan, tmp_path):
+    # --worst-case on a coupled 1-DOF model file ([coupling] torsion springs): the JSON's worst
+    # pattern has the RMS asked for (1e-12) and an amplification ≥ 1 (the tuned pattern is a
+    # candidate: the search cannot do worse than ~1); the coupling curve writes its JSON/plot.
+    model = tmp_path / "ring14.toml"
+    model.write_text((MODELS / "fan14.toml").read_text().replace('name = "fan14"', 'name = "ring14"')
+                     + '\n[coupling]\nmodel = "springs"\nstiffness = [2.0]\n')
+    js = tmp_path / "r.json"
+    assert main(["response", str(model), "--engine-order", "3", "--worst-case", "0.01", "--kind", "mass",
+                 "--json", str(js), "--quiet"]) == 0
+    wc = json.loads(js.read_text())["worst_case"]
+    assert np.sqrt(np.mean(np.square(wc["pattern"]))) == pytest.approx(0.01, rel=1e-12)
+    assert wc["amplification"] >= 0.99
+    c = asm.amplification_vs_coupling(mt.rotor_with_blades(fan, 6), Reactive(b=-0.05), 1, [0.0, 1e-3], 0.01,
+                                      samples=3)
+    assert c.to_json()["samples"] == 3 and c.plot(tmp_path, "ring6")[0].stat().st_size > 1000

@@ -85,7 +85,8 @@ def run_modes(model_path: str, json_path: str | None = None, plot_dir: str | Non
 
 def run_response(model_path: str, engine_order: int, sweep_hz: np.ndarray | None = None, json_path: str | None = None,
                  plot_dir: str | None = None, dof: str | None = None, scatter: float | None = None, seed: int = 0,
-                 samples: int = 0, rms: float = 0.01, kind: str = "stiffness", quiet: bool = False):
+                 samples: int = 0, rms: float = 0.01, kind: str = "stiffness", quiet: bool = False,
+                 worst_case: float | None = None):
     """The ``response`` command; returns the :class:`~cascade_sim.assembly.analysis.ResponseResult`."""
     from .assembly.analysis import response_analysis
 
@@ -96,10 +97,15 @@ def run_response(model_path: str, engine_order: int, sweep_hz: np.ndarray | None
         raise OptionError(f"--samples: expected 0..100000, got {samples}")
     if not (np.isfinite(rms) and 0 < rms < 0.3):
         raise OptionError(f"--rms: expected 0 < RMS < 0.3, got {rms!r}")
+    if worst_case is not None and not (np.isfinite(worst_case) and 0 < worst_case < 0.3):
+        raise OptionError(f"--worst-case: expected an RMS 0 < R < 0.3, got {worst_case!r}")
     model, rotor, source = _load(model_path, scatter, seed)
+    if worst_case is not None and rotor.n_dof != 1:
+        raise OptionError(f"--worst-case: {model_path}: the worst-case search is for one coordinate per blade "
+                          f"(Whitehead's setting), the blade has {rotor.n_dof} {list(rotor.dofs)}")
     om = None if sweep_hz is None else sweep_hz * 2 * np.pi / rotor.omega_ref
     res = response_analysis(rotor, source, engine_order, om, model.name, dof=dof, samples=samples, rms=rms,
-                            kind=kind, seed=seed)
+                            kind=kind, seed=seed, worst_case=worst_case)
     d = res.to_json()
     say(f"{model.name}: engine order {engine_order}, {len(d['omega'])} frequencies "
         f"{d['frequency_hz'][0]:.3f}..{d['frequency_hz'][-1]:.3f} Hz, response of {d['dof']}")
@@ -111,6 +117,10 @@ def run_response(model_path: str, engine_order: int, sweep_hz: np.ndarray | None
         mc = d["montecarlo"]
         say(f"Monte Carlo ({mc['samples']} samples, {mc['kind']} RMS {mc['rms']:g}): amplification mean "
             f"{mc['mean']:.4f}, 95 % {mc['p95']:.4f}, max {mc['max']:.4f}")
+    if "worst_case" in d:
+        wc = d["worst_case"]
+        say(f"worst case ({wc['kind']} RMS {wc['rms']:g}): amplification {wc['amplification']:.4f} = "
+            f"{100 * wc['fraction_of_bound']:.1f} % of Whitehead's bound")
     if json_path:
         write_json(json_path, d)
         say(f"wrote {json_path}")
@@ -138,7 +148,7 @@ def _modes(args):
 def _response(args):
     sweep = parse_sweep(args.sweep) if args.sweep else None
     return run_response(args.model, args.engine_order, sweep, args.json, args.plot, args.dof, args.scatter,
-                        args.seed, args.samples, args.rms, args.kind, args.quiet)
+                        args.seed, args.samples, args.rms, args.kind, args.quiet, args.worst_case)
 
 
 def register(sub) -> None:
@@ -165,6 +175,8 @@ def register(sub) -> None:
     r.add_argument("--samples", type=int, default=0, help="Monte Carlo samples of extra scatter (default 0)")
     r.add_argument("--rms", type=float, default=0.01, help="Monte Carlo scatter RMS (default 0.01)")
     r.add_argument("--kind", choices=("mass", "stiffness"), default="stiffness", help="Monte Carlo scatter kind")
+    r.add_argument("--worst-case", type=float, metavar="RMS",
+                   help="also the worst --kind pattern of this RMS (one coordinate per blade)")
     r.add_argument("--seed", type=int, default=0, help="seed of --scatter / --samples (default 0)")
     r.add_argument("--json", metavar="FILE", help="write the results as JSON")
     r.add_argument("--plot", metavar="DIR", help="write the response plot here")

@@ -137,11 +137,14 @@ class ResponseResult:
 
 def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega: ArrayLike | None = None,
                       name: str = "rotor", dof: str | None = None, samples: int = 0, rms: float = 0.01,
-                      kind: str = "stiffness", seed: int = 0) -> ResponseResult:
+                      kind: str = "stiffness", seed: int = 0, worst_case: float | None = None) -> ResponseResult:
     """Forced response of ``rotor`` (its own mistuning, coupling) to engine order ``engine_order``
     over ``omega`` (Ω = ω/ω_R; default a band about the tuned resonances), the tuned
     response, amplification, Whitehead's bound and, with ``samples`` > 0, Monte Carlo
-    amplification of random ``kind`` scatter of RMS ``rms`` added to the rotor's mistuning."""
+    amplification of random ``kind`` scatter of RMS ``rms`` added to the rotor's mistuning;
+    with ``worst_case`` (an RMS), the worst ``kind`` pattern of that RMS on the tuned
+    assembly (:func:`cascade_sim.mistuning.worst_case_amplification`, one coordinate per
+    blade)."""
     om_req = None if omega is None else np.asarray(omega, dtype=float)
     if om_req is not None and (om_req.ndim != 1 or om_req.size < 2 or np.any(om_req <= 0)):
         raise AnalysisError("the sweep needs at least 2 positive frequencies")
@@ -180,6 +183,13 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
                            "mean": float(a.mean()), "max": float(a.max()), "p95": float(np.percentile(a, 95)),
                            "exceeds_bound": int(np.sum(a > whitehead_bound(rotor.n_blades))),
                            "amplification": a.tolist()}
+    if worst_case is not None:
+        from ..mistuning.forced import worst_case_amplification
+
+        wc = worst_case_amplification(ForcedKernel.from_rotor(tuned, source, engine_order, dof), worst_case, kind, seed=seed)
+        d["worst_case"] = {"rms": wc.rms, "kind": wc.kind, "amplification": wc.amplification,
+                           "pattern": wc.pattern.tolist(), "peak_frequency_hz": wc.Omega * hz,
+                           "fraction_of_bound": wc.amplification / wc.bound}
     return ResponseResult(name=name, data=d)
 
 

@@ -95,6 +95,19 @@ class CouplingCurve:
     rms: float
     kind: str
 
+    def to_json(self) -> dict:
+        """The curve as a JSON-ready dict."""
+        return {"coupling": self.coupling.tolist(), "max": self.max.tolist(), "mean": self.mean.tolist(),
+                "rms": self.rms, "kind": self.kind, "samples": int(self.patterns.shape[0])}
+
+    def plot(self, folder, name: str = "rotor") -> list:
+        """``<name>_amplification_vs_coupling.png`` in ``folder``."""
+        from pathlib import Path
+
+        from .plots import coupling_curve_plot
+
+        return [coupling_curve_plot(self.to_json(), Path(folder) / f"{name}_amplification_vs_coupling.png")]
+
 
 def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: int, coupling: ArrayLike,
                               rms: float, samples: int = 20, kind: str = "stiffness", seed: int = 0,
