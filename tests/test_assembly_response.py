@@ -323,3 +323,17 @@ def test_response_command_worst_case_and_the_coupling_curve_outputs(fan, tmp_pat
     c = asm.amplification_vs_coupling(mt.rotor_with_blades(fan, 6), Reactive(b=-0.05), 1, [0.0, 1e-3], 0.01,
                                       samples=3)
     assert c.to_json()["samples"] == 3 and c.plot(tmp_path, "ring6")[0].stat().st_size > 1000
+
+
+def test_api_result_is_the_commands_json(tmp_path):
+    # cs.modes / cs.response return the command's JSON (identity of the two paths) and their
+    # report is what the command prints.
+    import cascade_sim as cs
+
+    js = tmp_path / "m.json"
+    assert main(["modes", str(MODELS / "cyclic12.toml"), "--scatter", "0.02", "--json", str(js), "--quiet"]) == 0
+    res = cs.modes(str(MODELS / "cyclic12.toml"), scatter=0.02)
+    assert json.loads(res.to_json()) == json.loads(js.read_text())
+    assert "most localised mode" in res.summary()
+    r = cs.response(str(MODELS / "cyclic12.toml"), 2, sweep_hz=np.linspace(140, 160, 41), dof="bending")
+    assert r.amplification == pytest.approx(r.peak / r.tuned_peak) and len(r.frequency_hz) == 41
