@@ -337,3 +337,37 @@ def test_api_result_is_the_commands_json(tmp_path):
     assert "most localised mode" in res.summary()
     r = cs.response(str(MODELS / "cyclic12.toml"), 2, sweep_hz=np.linspace(140, 160, 41), dof="bending")
     assert r.amplification == pytest.approx(r.peak / r.tuned_peak) and len(r.frequency_hz) == 41
+
+
+def test_coupled_forced_response_is_the_state_space_models_frequency_response():
+    # Second method: the coupled, mistuned 6-blade rotor's state-space model (Roger fit of the
+    # aerodynamics, 6 lags; helper A's coupled rotor_statespace) evaluated at jω with the
+    # engine-order gust phasors e^{jiβ_E} on its gust inputs gives |α_i|·U = |q̄_i| per unit
+    # w̄/U.  The fit's error (of max|k²A|) bounds the difference: asserted within twice it,
+    # relative to the peak blade amplitude (fit error 8.3e-3, measured 5.5e-3 at resonance,
+    # ≤ 4e-4 off it).  |·| only: the state
+    # space takes the gust at the leading edge, the kernel at the source's reference (a phase
+    # common to every blade).
+    import math
+
+    from cascade_sim import statespace as ss
+
+    m = load_model(MODELS / "fan14.toml")
+    src = make_source(m)
+    r0 = _ring(mt.rotor_with_blades(Rotor.from_model(m), 6), [0.01])
+    N = r0.n_blades
+    x = mt.random_pattern(N, 0.01, 3)
+    rot = r0.with_mistuning(np.zeros(N), x)
+    fit = ss.fit_rotor_aero(rot, src, "roger", 6)
+    sys = ss.rotor_statespace(rot, fit)
+    E = 3
+    ker = mt.ForcedKernel.from_rotor(r0, src, E)
+    Om = np.linspace(*ker.window(0.03), 5)
+    a = ker.response(None, x, Om)
+    cols = [sys.input_labels.index(f"gust_w[{i}]") for i in range(N)]
+    rows = [sys.output_labels.index(f"blade_alpha[{i}]") for i in range(N)]
+    win = np.exp(1j * E * 2 * math.pi * np.arange(N) / N)
+    tol = 2 * max(fit.motion.max_norm, fit.gust.max_norm)
+    for o, ai in zip(Om, a):
+        Y = sys(1j * o * rot.omega_ref)[np.ix_(rows, cols)] @ win
+        assert np.max(np.abs(np.abs(Y) * rot.velocity - ai)) < tol * ai.max()
