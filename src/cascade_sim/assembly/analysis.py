@@ -116,7 +116,7 @@ def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool
     motion, _ = rotor.aero_k2l(source, rotor.k_ref)
     im = motion[0, :, 0, 0].imag
     if np.ptp(im) > 1e-9 * max(1e-300, np.abs(motion[0, :, 0, 0]).max()):
-        return False, "aerodynamic damping differs between travelling waves (Im A(β) not uniform)"
+        return False, "aerodynamic damping differs between travelling waves (Im A(β) not uniform at k_R)"
     return True, "one coordinate per blade, conservative coupling, uniform damping, engine-order forcing"
 
 
@@ -161,7 +161,8 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
     pk, om_pk = peak_of(lambda o: structure_response(ker, rotor, o), w, width=hw)
     tpk, tom = peak_of(lambda o: structure_response(ker, tuned, o)[:, :1], w, width=hw)
     blade_pk = amp.max(axis=0)
-    ok, why = whitehead_setting(rotor, source, "mass" if not np.any(rotor.stiffness_mistuning) else "stiffness")
+    stiff = np.any(rotor.stiffness_mistuning) or (rotor.mode_mistuning is not None and np.any(rotor.mode_mistuning))
+    ok, why = whitehead_setting(rotor, source, "stiffness" if stiff else "mass")
     hz = rotor.omega_ref / (2 * np.pi)
     d = {"model": name, "engine_order": int(engine_order), "dof": rotor.dofs[ker.dof], "n_blades": rotor.n_blades,
          "coupled": rotor.is_coupled, "frequency_hz": (om_req * hz).tolist(), "omega": om_req.tolist(),
