@@ -226,6 +226,17 @@ def test_commands_exit_2_with_one_line(argv, words, capsys):
     assert len(err) == 1 and words in err[0]
 
 
+@pytest.mark.parametrize("argv, words", [
+    (["response", "T", "--engine-order", "3", "--sweep", "1:5000:10"], ["--sweep", "compressor24_table.toml", "k ="]),
+    (["response", "T", "--engine-order", "3", "--dof", "twist"], ["--dof", "'twist'", "torsion"]),
+])
+def test_response_refuses_a_sweep_outside_a_table_and_an_unknown_dof(argv, words, capsys):
+    argv = [str(MODELS / "compressor24_table.toml") if a == "T" else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and all(w in err[0] for w in words)
+
+
 def test_commands_name_the_file_of_a_bad_model(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text((MODELS / "bladed_disk24.toml").read_text().replace('model = "springs"', 'model = "glue"'))

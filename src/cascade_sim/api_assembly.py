@@ -150,7 +150,18 @@ def response(model, engine_order: int, sweep_hz: Sequence[float] | None = None, 
     if worst_case is not None and rotor.n_dof != 1:
         raise OptionError(f"--worst-case: {model.file}: the worst-case search is for one coordinate per blade "
                           f"(Whitehead's setting), the blade has {rotor.n_dof} {list(rotor.dofs)}")
+    if dof is not None and dof not in rotor.dofs:
+        raise OptionError(f"--dof: {dof!r} is not a coordinate of {model.file}'s blade; expected one of "
+                          f"{list(rotor.dofs)}")
     om = None if sw is None else sw * 2 * np.pi / rotor.omega_ref
+    if om is not None:
+        k_lo, k_hi = (float(v) for v in source.k_range())
+        k = rotor.k_ref * om
+        if k.min() < k_lo or k.max() > k_hi:
+            raise OptionError(f"--sweep: {sw.min():g}..{sw.max():g} Hz needs k = {k.min():.4g}..{k.max():.4g}, "
+                              f"the aerodynamics of {model.file} cover k = {k_lo:.4g}..{k_hi:.4g} "
+                              f"({k_lo * rotor.omega_ref / rotor.k_ref / (2 * np.pi):.4g}.."
+                              f"{k_hi * rotor.omega_ref / rotor.k_ref / (2 * np.pi):.4g} Hz)")
     res = response_analysis(rotor, source, int(engine_order), om, model.name, dof=dof, samples=int(samples),
                             rms=rms, kind=kind, seed=seed, worst_case=worst_case)
     d = res.to_json()
