@@ -237,3 +237,35 @@ def test_fmm_on_the_beam_blades_isolated_family(disk):
     assert np.max(np.abs(f.omega - full) / full) < 2.5e-3
     tuned = np.sort(asm.nodal_diameter_modes(rotor).omega[:, 3])
     assert np.max(np.abs(tuned - full) / full) > 2 * np.max(np.abs(f.omega - full) / full)
+
+
+@pytest.mark.parametrize("kind", ["stiffness", "mass"])
+def test_fmm_identification_recovers_the_blade_frequency_deviations(fan, kind):
+    # Inverse FMM on a 1-coordinate ring (massless springs): with stiffness mistuning the
+    # full model's modes satisfy (C + diag(Ω_b²δ_i)) u = Ω² u exactly, so the identification
+    # returns Ω_b²δ_i/(2Ω̄) (1e-9: rounding of the eigenvectors), i.e. the true blade-alone
+    # deviation ΔΩ_i within FMM's own error |2(Ω_b − Ω̄)ΔΩ_i + ΔΩ_i²|/(2Ω̄).  With mass
+    # mistuning FMM is not exact: λ(1+ε_i)u_i = (Cu)_i scales the coupling's stiffness too,
+    # so to first order the identification returns −ε_i⟨Ω²⟩/(2Ω̄) ≈ ΔΩ_i·Ω̄/Ω_b (4.3 % more
+    # than the blade-alone deviation here); after that factor the residual is second order
+    # (measured 2–5 % of the RMS at 2 % mistuning): asserted within 10 %.
+    x = mt.random_pattern(14, 0.02, 11)
+    r = _ring(fan, [0.01])
+    r = r.with_mistuning(stiffness=x) if kind == "stiffness" else r.with_mistuning(mass=x)
+    tm = asm.nodal_diameter_modes(r)
+    am = asm.mistuned_modes(r)
+    dO = asm.fmm_identify(tm.omega[:, 0], am.omega, am.shapes[:, :, 0])
+    Ob = np.sqrt(r.section_stiffness()[0, 0] / r.section_mass()[0, 0])
+    true = r.blade_frequencies()[:, 0] - Ob
+    Om_bar = tm.omega[:, 0].mean()
+    if kind == "stiffness":
+        assert np.allclose(dO, Ob**2 * x / (2 * Om_bar), rtol=1e-9, atol=1e-12)
+        assert np.all(np.abs(dO - true) <= np.abs(2 * (Ob - Om_bar) * true + true**2) / (2 * Om_bar) + 1e-12)
+    else:
+        assert np.max(np.abs(dO - true * Om_bar / Ob)) < 0.1 * np.sqrt(np.mean(true**2))
+        assert np.max(np.abs(dO - true)) > 0.05 * np.sqrt(np.mean(true**2))  # the factor is real
+    # a round trip: FMM with the identified deviations reproduces the measured frequencies
+    # (stiffness: exactly, 1e-10)
+    f = asm.fmm(r, 0, deviations=dO)
+    if kind == "stiffness":
+        assert np.allclose(f.omega, am.omega, rtol=1e-10)

@@ -11,9 +11,9 @@ response, amplification against coupling), :mod:`.analysis` (result objects),
 
 from .mistuned import AssemblyModes, blade_energy, mistuned_modes, nd_content
 from .response import CouplingCurve, amplification_vs_coupling, peak_of, structure_response
-from .rom import FMMResult, ReducedModel, fmm, snm
+from .rom import FMMResult, ReducedModel, fmm, fmm_identify, snm
 from .tuned import AeroDamping, TunedModes, aero_damping, folded_nd, nodal_diameter_modes, tuned_copy
 
 __all__ = ["AeroDamping", "AssemblyModes", "CouplingCurve", "FMMResult", "ReducedModel", "TunedModes",
-           "aero_damping", "amplification_vs_coupling", "blade_energy", "fmm", "folded_nd", "mistuned_modes",
+           "aero_damping", "amplification_vs_coupling", "blade_energy", "fmm", "fmm_identify", "folded_nd", "mistuned_modes",
            "nd_content", "nodal_diameter_modes", "peak_of", "snm", "structure_response", "tuned_copy"]

@@ -20,7 +20,8 @@ with Ω_n the tuned family's frequencies per wave, Ω̄ their mean and ΔΩ_i th
 blade i's blade-alone frequency of the family's blade mode from the tuned one (the only
 mistuning data FMM needs: what a blade-by-blade frequency test measures).  Its error is
 of order ΔΩ·(max|Ω_n − Ω̄|/Ω̄) + ΔΩ²/Ω̄ against the full model (eq.2 is SNM on the family
-with the blade's share of every mode's strain energy set to one).
+with the blade's share of every mode's strain energy set to one).  Its inverse,
+:func:`fmm_identify`, finds the ΔΩ_i from measured mistuned modes (Feiner & Griffin 2004).
 """
 
 from __future__ import annotations
@@ -151,3 +152,44 @@ def fmm(rotor: Rotor, family: int = 0, deviations: ArrayLike | None = None,
     A = np.diag(Om**2) + 2 * mean * D
     lam, vec = np.linalg.eigh(0.5 * (A + np.conj(A.T)))
     return FMMResult(omega=np.sqrt(np.clip(lam, 0.0, None)), eigvecs=vec, family=p, mean=mean, deviations=dev)
+
+
+def fmm_identify(tuned_omega: ArrayLike, omega: ArrayLike, shapes: ArrayLike) -> NDArray[np.float64]:
+    """Blade-alone frequency deviations ΔΩ_i from measured mistuned modes of one family
+    (the inverse FMM, Feiner & Griffin 2004).
+
+    In blade coordinates eq.(2) reads (C + 2Ω̄ diag(ΔΩ)) u_j = Ω_j² u_j, with C = Ê diag(Ω_n²) Êᴴ
+    the tuned family's circulant and u_j the blades' amplitudes in mode j; it is linear in
+    ΔΩ, one equation per blade and mode, solved in least squares over the modes::
+
+        ΔΩ_i = Re Σ_j ū_ij (Ω_j² u_ij − (C u_j)_i) / (2Ω̄ Σ_j |u_ij|²)
+
+    Parameters
+    ----------
+    tuned_omega : array_like (N,)
+        The tuned family's Ω_n per wave n = 0..N−1 (:class:`TunedModes`, column p).
+    omega : array_like (m,)
+        Measured mistuned frequencies of the family (Ω, m ≥ 1; all N for a well-posed fit).
+    shapes : array_like (m, N)
+        Each mode's amplitude on every blade (any normalisation; e.g. the family's blade
+        coordinate, or the projection on the blade-alone mode).
+
+    Returns
+    -------
+    ndarray (N,)
+        ΔΩ_i (nondimensional like Ω).
+    """
+    On = np.asarray(tuned_omega, dtype=float)
+    lam = np.asarray(omega, dtype=float) ** 2
+    U = np.atleast_2d(np.asarray(shapes))
+    N = On.size
+    if U.shape != (lam.size, N):
+        raise AnalysisError(f"fmm_identify: shapes must be (modes, blades) = ({lam.size}, {N}), got {U.shape}")
+    E = np.exp(1j * np.outer(np.arange(N), interblade_phases(N))) / np.sqrt(N)
+    C = E @ np.diag(On**2) @ np.conj(E.T)
+    CU = U @ C.T  # row j: (C u_j)ᵀ
+    num = np.sum(np.conj(U) * (lam[:, None] * U - CU), axis=0)
+    den = 2 * On.mean() * np.sum(np.abs(U) ** 2, axis=0)
+    if np.any(den <= 0):
+        raise AnalysisError("fmm_identify: a blade does not move in any of the modes given")
+    return np.real(num / den)
