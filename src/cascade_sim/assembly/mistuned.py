@@ -69,13 +69,39 @@ class AssemblyModes:
 
 
 def blade_energy(shapes: NDArray, mass_blocks: NDArray) -> NDArray[np.float64]:
-    """Blade energy shares e_i (m, N) of mode shapes (m, N, P) with blade mass blocks (N, P, P)."""
+    """Blade energy shares e_i = φ_iᴴM̂_iφ_i / Σ_j φ_jᴴM̂_jφ_j (module docstring).
+
+    Parameters
+    ----------
+    shapes : ndarray (m, N, P)
+        Mode shapes per blade.
+    mass_blocks : ndarray (N, P, P)
+        Each blade's own mass block M̂_i.
+
+    Returns
+    -------
+    ndarray (m, N)
+        Rows sum to 1.
+    """
     e = np.einsum("mip,ipq,miq->mi", np.conj(shapes), mass_blocks, shapes).real
     return e / e.sum(axis=1, keepdims=True)
 
 
 def nd_content(shapes: NDArray, mass_block: NDArray) -> NDArray[np.float64]:
-    """Energy share per nodal diameter (m, N//2+1) of mode shapes (m, N, P) (module docstring)."""
+    """Energy share per nodal diameter of mode shapes (module docstring): ĉ_n =
+    (1/√N) Σ_i φ_i e^{−jiβ_n}, weight ĉ_nᴴ M̂ ĉ_n, waves n and N−n summed.
+
+    Parameters
+    ----------
+    shapes : ndarray (m, N, P)
+    mass_block : ndarray (P, P)
+        The nominal blade mass M̂.
+
+    Returns
+    -------
+    ndarray (m, N//2 + 1)
+        Rows sum to 1.
+    """
     m, N, P = shapes.shape
     phase = np.exp(-1j * np.outer(interblade_phases(N), np.arange(N))) / np.sqrt(N)  # (n, i)
     c = np.einsum("ni,mip->mnp", phase, shapes)

@@ -27,13 +27,24 @@ from ..structure.coupling import DiskCoupling
 
 def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int = 6, width: float | None = None,
             candidates: int = 8, max_points: int = 40001) -> tuple[float, float]:
-    """max over Ω in ``window`` of max_i fun(Ω)[:, i].
+    """max over Ω in ``window`` of max_i fun(Ω)[:, i] (a peak search).
 
     A grid (``n_coarse`` points, or spacing ``width``/2 when a half-power width is given,
     at most ``max_points``), then ``refine`` zooms of 21 points (10× each) about each of
     the ``candidates`` highest local maxima of the grid (a mistuned assembly has many
     narrow peaks; the highest grid sample need not be next to the highest peak).
     ``fun`` maps Ω (n,) to amplitudes (n, N); it is called on chunks of ≤ 2000 points.
+
+    Parameters
+    ----------
+    fun : callable
+    window : (float, float)
+    n_coarse, refine, width, candidates, max_points : grid and zoom settings (above).
+
+    Returns
+    -------
+    (float, float)
+        The peak value and the Ω where it is.
     """
     lo, hi = float(window[0]), float(window[1])
     n = n_coarse if not width else int(min(max_points, max(n_coarse, np.ceil(2 * (hi - lo) / width) + 1)))
@@ -64,7 +75,22 @@ def eo_window(kernel: ForcedKernel, rotor: Rotor, source: AeroSource, spread: fl
     family, the coupling included, aerodynamics at k_R) widened by 1.5× the relative
     frequency ``spread`` of the mistuning and 8 half-power widths, within the kernel's
     grid.  The mistuned modes an engine order excites lie there (a strongly coupled
-    assembly's other waves are far away; a weakly coupled one has them all close)."""
+    assembly's other waves are far away; a weakly coupled one has them all close).
+
+    Parameters
+    ----------
+    kernel : ForcedKernel
+    rotor : Rotor
+        The tuned (coupled) rotor of the kernel.
+    source : AeroSource
+    spread : float
+        Relative frequency spread of the mistuning (e.g. max |δ_i|).
+
+    Returns
+    -------
+    (float, float)
+        Ω band.
+    """
     from ..mistuning.forced import coupled_omegas
 
     om = coupled_omegas(rotor, source).reshape(rotor.n_blades, rotor.n_dof)[kernel.beta_index]
@@ -75,8 +101,20 @@ def eo_window(kernel: ForcedKernel, rotor: Rotor, source: AeroSource, spread: fl
 
 
 def structure_response(kernel: ForcedKernel, rotor: Rotor, Omega: ArrayLike) -> NDArray[np.float64]:
-    """|q̄_i| of the kernel's DOF (n_Ω, N) for the rotor's own full structure (any mistuning,
-    per-mode included; coupling from the rotor)."""
+    """|q̄_i| of the kernel's DOF for the rotor's own full structure (any mistuning, per-mode
+    included; the coupling from the rotor), :meth:`ForcedKernel.solve`.
+
+    Parameters
+    ----------
+    kernel : ForcedKernel
+        The engine order, DOF and aerodynamics.
+    rotor : Rotor
+    Omega : array_like (n_Ω,)
+
+    Returns
+    -------
+    ndarray (n_Ω, N)
+    """
     q = kernel.solve(rotor.mass_matrix(), rotor.stiffness_matrix(hysteretic=True), Omega)
     return np.abs(q[..., kernel.dof])
 

@@ -38,13 +38,34 @@ from ..transforms import interblade_phases
 
 
 def tuned_copy(rotor: Rotor) -> Rotor:
-    """The rotor without its blade-to-blade mistuning (coupling, speed and flow kept)."""
+    """The rotor without its blade-to-blade mistuning (coupling, speed and flow kept).
+
+    Parameters
+    ----------
+    rotor : Rotor
+
+    Returns
+    -------
+    Rotor
+        ε_i = δ_i = 0, no per-mode mistuning.
+    """
     z = np.zeros(rotor.n_blades)
     return dataclasses.replace(rotor, mass_mistuning=z, stiffness_mistuning=z.copy(), mode_mistuning=None)
 
 
 def folded_nd(n: NDArray | int, n_blades: int) -> NDArray:
-    """Nodal diameter min(n, N − n) of travelling wave n."""
+    """Nodal diameter min(n, N − n) of travelling wave n (β_n = 2πn/N).
+
+    Parameters
+    ----------
+    n : int or ndarray
+        Wave index (any integer: taken mod N, so an engine order E gives the ND it excites).
+    n_blades : int
+
+    Returns
+    -------
+    ndarray of int
+    """
     n = np.asarray(n) % n_blades
     return np.minimum(n, n_blades - n)
 
