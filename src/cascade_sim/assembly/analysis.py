@@ -22,7 +22,20 @@ from .tuned import aero_damping, folded_nd, nodal_diameter_modes, tuned_copy
 
 
 def scattered(rotor: Rotor, rms: float | None, seed: int = 0, kind: str = "stiffness") -> Rotor:
-    """The rotor with random blade mistuning of RMS ``rms`` (seeded) added, or unchanged (None)."""
+    """The rotor with random blade mistuning of RMS ``rms`` added (seeded), or unchanged.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    rms : float or None
+        RMS of the normal blade deviations (clipped at ±0.9); None: no change.
+    seed : int
+    kind : {"stiffness", "mass"}
+
+    Returns
+    -------
+    Rotor
+    """
     if rms is None:
         return rotor
     if not (np.isfinite(rms) and 0 <= rms < 0.3):
@@ -58,7 +71,21 @@ def interference(tuned_hz: np.ndarray, n_blades: int, rpm: float, engine_orders:
     """ZZENF data: engine order E excites nodal diameter fold(E mod N) at E·rpm/60 Hz; a
     crossing is a family whose tuned frequency at that ND is within 5 % of it (a linear
     interpolation of the engine-order line between speeds would give the exact crossing
-    speed; the diagram is for one speed)."""
+    speed; the diagram is for one speed).
+
+    Parameters
+    ----------
+    tuned_hz : ndarray (N, P)
+        Tuned frequencies per wave and family (Hz).
+    n_blades : int
+    rpm : float
+    engine_orders : list of int
+
+    Returns
+    -------
+    dict
+        ``rpm``, ``engine_orders``, ``excited_nd``, ``excitation_hz``, ``crossings``.
+    """
     eo = [int(e) for e in engine_orders]
     nd = [int(folded_nd(e, n_blades)) for e in eo]
     fx = [e * rpm / 60.0 for e in eo]
@@ -106,7 +133,19 @@ def modes_analysis(rotor: Rotor, source: AeroSource | None = None, name: str = "
 
 def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool, str]:
     """Whether the rotor (with mistuning of ``kind``) is in the setting where Whitehead's
-    bound is a theorem (:mod:`cascade_sim.mistuning.forced`), and why not."""
+    bound is a theorem (:mod:`cascade_sim.mistuning.forced`), and why not.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    source : AeroSource
+        Checked at k_R: Im A(β) the same for every wave.
+    kind : {"mass", "stiffness"}
+
+    Returns
+    -------
+    (bool, str)
+    """
     if rotor.n_dof != 1:
         return False, f"{rotor.n_dof} coordinates per blade (the theorem is for one)"
     if rotor.coupling is not None and rotor.coupling.loss_factor:
