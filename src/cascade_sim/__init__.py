@@ -38,6 +38,8 @@ _API: dict[str, str] = {
     "campbell": "api_run",
     "mistune": "api_mistuning",
     "montecarlo": "api_mistuning",
+    "modes": "api_assembly",
+    "response": "api_assembly",
 }
 
 __all__ = list(_API)

@@ -275,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
     cb.add_argument("--plot", metavar="DIR", help="write the Campbell diagram PNG here")
     cb.add_argument("--quiet", action="store_true", help="print nothing")
 
+    from .assembly_cli import register as _register_assembly
+    _register_assembly(sub)  # modes, response (bladed disks)
+
     d = sub.add_parser("demo", help="the main job on the default model, results and plots in --out")
     d.add_argument("model", nargs="?", default=str(Path("models") / "fan14.toml"),
                    help="model file (TOML); default models/fan14.toml")
@@ -378,6 +381,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             speeds = parse_speeds(args.speeds) if args.speeds else None
             run_campbell(args.model, speeds, args.engine_orders, args.json, args.plot, args.quiet, margin=args.margin)
+        elif getattr(args, "run_assembly", None):
+            args.run_assembly(args)
         elif args.command == "demo":
             run_demo(args.model, args.out, args.quiet, args.scenarios)
     except CascadeSimError as exc:

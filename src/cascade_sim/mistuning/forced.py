@@ -1,5 +1,17 @@
 """Forced response of a mistuned rotor to an engine-order gust, the amplification factor
-and Whitehead's (1966) bound (1+√N)/2."""
+and Whitehead's (1966) bound (1+√N)/2, with the blades coupled by the air and, when the
+rotor has one (:mod:`cascade_sim.structure.coupling`), by the disk and shroud.
+
+Whitehead's bound is a theorem (Whitehead 1966, 1998) when: one coordinate per blade;
+the dynamic stiffness of the whole assembly is Z(Ω) = H(Ω) + jγ(Ω) I with H Hermitian
+(any mass or stiffness mistuning, any conservative coupling: structural springs and
+masses without loss factor, aerodynamic coupling whose Im ℓ(β) is the same for every β)
+and γ the same for every blade and travelling wave (uniform damping: no stiffness
+mistuning of a structurally damped blade, no coupling loss factor); and forcing of equal
+amplitude on every blade (an engine-order excitation).  Then the energy balance
+γ|q|² = Im(qᴴf) bounds max_i |q_i| by (1+√N)/2 · |f_i|/γ, the tuned peak.  Outside that
+setting (several modes per blade, non-uniform damping) the bound is not guaranteed.
+"""
 
 from __future__ import annotations
 
@@ -31,7 +43,10 @@ class ForcedKernel:
     The forced form of the aeroelastic equations (divided by m ω_R²; the gust force of
     eq.B4 is πρb²ω² ℓ_w w̄/U)::
 
-        [ (1+δ_i) K̂(1+jg) - Ω² ((1+ε_i) M̂ + [A(k)]/μ) ] q̄ = (Ω²/μ) A_w(β_w, k) e^{j i β_w} w̄/U
+        [ (1+δ_i) K̂(1+jg) + ΔK̂(1+jg_c) - Ω² ((1+ε_i) M̂ + ΔM̂ + [A(k)]/μ) ] q̄ = (Ω²/μ) A_w(β_w, k) e^{j i β_w} w̄/U
+
+    (ΔM̂, ΔK̂: the rotor's tuned disk/shroud coupling in blade coordinates, block-circulant,
+    :mod:`cascade_sim.structure.coupling`; absent for uncoupled blades)
 
     with β_w = 2π r/N for engine order r (blade i sees the wake with phase e^{jiβ_w}) and
     A_w the gust column of the aerodynamic matrix at β_w.  A steady response is harmonic at
@@ -68,15 +83,18 @@ class ForcedKernel:
     spline: CubicSpline | None = None
     omega_range: tuple[float, float] = (0.0, np.inf)
     max_spread: float = np.inf
+    dM: NDArray[np.float64] | None = None   # coupling ΔM in blade coordinates (n, n), None: uncoupled
+    dK: NDArray[np.complex128] | None = None  # coupling ΔK(1+jg_c) in blade coordinates
 
     @classmethod
     def from_rotor(cls, rotor: Rotor, source: AeroSource, engine_order: int, dof: str | None = None,
                    k: float | None = None, max_spread: float = 0.4,
-                   omega_range: tuple[float, float] | None = None) -> "ForcedKernel":
+                   omega_range: tuple[float, float] | None = None, restrict: bool = False) -> "ForcedKernel":
         """The forced problem of ``rotor`` (its own mistuning is ignored) under engine order
         ``engine_order``.  With ``k=None`` the aerodynamic grid covers the tuned rotor's
         resonances widened for mistuning spreads up to ``max_spread`` (see :meth:`window`)
-        and ``omega_range`` if given."""
+        and ``omega_range`` if given (with ``restrict``: ``omega_range`` alone, e.g. a sweep
+        about one resonance of a many-family blade)."""
         N = rotor.n_blades
         nb = int(engine_order) % N
         mu = rotor.mass_ratio
@@ -90,21 +108,27 @@ class ForcedKernel:
         Ksec = rotor.section_stiffness() * (1.0 + 1j * rotor.damping)[:, None]
         common = dict(n_blades=N, n_dof=rotor.n_dof, Msec=rotor.section_mass(), Ksec=Ksec, beta_index=nb,
                       dof=rotor.dofs.index(dof))
+        if rotor.is_coupled:
+            dM, dK = rotor.coupling.blade_matrices(hysteretic=True)
+            common.update(dM=np.asarray(dM, dtype=float), dK=np.asarray(dK, dtype=complex))
         if k is not None:
             k = float(k)
             motion, gust = rotor.aero_k2l(source, k)
             phase = np.exp(1j * interblade_phases(N)[nb] * np.arange(N))
             force = (phase[:, None] * (gust[0, nb] / k**2)[None, :] / mu).reshape(-1)
             La = aero_matrix_blade(motion[0] / k**2) / mu
-            om = StabilityKernel(N, rotor.n_dof, La, common["Msec"], Ksec, np.array([k]), form="eq63").omegas()
+            om = (coupled_omegas(rotor, source, k) if rotor.is_coupled else
+                  StabilityKernel(N, rotor.n_dof, La, common["Msec"], Ksec, np.array([k]), form="eq63").omegas())
             return cls(La=La, force=force, k=k, band=_band(om), **common)
-        om = StabilityKernel.from_rotor(rotor, source).omegas()
+        om = (coupled_omegas(rotor, source) if rotor.is_coupled
+              else StabilityKernel.from_rotor(rotor, source).omegas())
         band = _band(om)
         width = 8 * max(band[2], 1e-4)
         lo = max(1e-3, band[0] * (1 - 1.5 * max_spread) - 2 * width)
         hi = band[1] * (1 + 1.5 * max_spread) + 2 * width
         if omega_range is not None:
-            lo, hi = min(lo, float(omega_range[0])), max(hi, float(omega_range[1]))
+            lo, hi = ((float(omega_range[0]), float(omega_range[1])) if restrict else
+                      (min(lo, float(omega_range[0])), max(hi, float(omega_range[1]))))
         k_lo, k_hi = (float(v) for v in source.k_range())  # a table's grid is not extrapolated
         lo, hi = max(lo, k_lo / rotor.k_ref * (1 + 1e-12)), min(hi, k_hi / rotor.k_ref * (1 - 1e-12))
         if not lo < hi:
@@ -156,7 +180,23 @@ class ForcedKernel:
         K = np.zeros((S, N, d, N, d), dtype=complex)
         M[:, idx, :, idx, :] = (1.0 + eps.T)[:, :, None, None] * self.Msec
         K[:, idx, :, idx, :] = (1.0 + dlt.T)[:, :, None, None] * self.Ksec
-        return M.reshape(S, N * d, N * d), K.reshape(S, N * d, N * d)
+        M, K = M.reshape(S, N * d, N * d), K.reshape(S, N * d, N * d)
+        if self.dM is not None:
+            M, K = M + self.dM[None], K + self.dK[None]
+        return M, K
+
+    def solve(self, M: ArrayLike, K: ArrayLike, Omega: ArrayLike) -> NDArray[np.complex128]:
+        """Complex response q̄ (n_Ω, N, d) of one structure given by its whole matrices.
+
+        ``M``, ``K`` (n, n): the assembly's nondimensional mass and (complex, with 1+jg)
+        stiffness in blade coordinates, coupling included (e.g. ``rotor.mass_matrix()``,
+        ``rotor.stiffness_matrix()`` of a rotor with any mistuning, per-mode included);
+        solves [K − Ω²(M + [A]/μ)] q̄ = (Ω²/μ) A_w e^{jiβ_E} per unit w̄/U at each Ω.
+        """
+        Om = np.atleast_1d(np.asarray(Omega, dtype=float))
+        Q, f = self.aero(Om)
+        Z = np.asarray(K)[None] - (Om**2)[:, None, None] * np.asarray(M)[None] - Q
+        return np.linalg.solve(Z, f[..., None])[..., 0].reshape(Om.size, self.n_blades, self.n_dof)
 
     def _Z(self, eps: NDArray, dlt: NDArray, Omega: NDArray) -> tuple[NDArray, NDArray]:
         """Dynamic stiffness (S, n_Ω, n, n) and the force (n_Ω, n)."""
@@ -249,6 +289,25 @@ class ForcedKernel:
         return float(self.peak(None, None, window or self.window())[0])
 
 
+def coupled_omegas(rotor: Rotor, source: AeroSource, k: float | None = None) -> NDArray[np.complex128]:
+    """Eigenvalues Ω (N·d,) of the tuned coupled assembly, nodal diameter by nodal diameter.
+
+    Per travelling wave β_n (the coupling and the aerodynamics are block-diagonal there)::
+
+        [K̂(1+jg) + ΔK̂(β_n)(1+jg_c)] q̄ = Ω² [M̂ + ΔM̂(β_n) + A(β_n, k)/μ] q̄
+
+    with the aerodynamics frozen at ``k`` (default k_R, the seed's eq.63 choice).
+    """
+    k = rotor.k_ref if k is None else float(k)
+    dMb, dKb = rotor.coupling_blocks(hysteretic=True)
+    motion, _ = rotor.aero_k2l(source, k)
+    A = motion[0] / k**2
+    Ks = rotor.section_stiffness() * (1.0 + 1j * rotor.damping)[:, None]
+    M = rotor.section_mass()[None] + dMb + A / rotor.mass_ratio
+    lam = np.linalg.eigvals(np.linalg.solve(M, Ks[None] + dKb))
+    return np.sqrt(lam.astype(complex)).ravel()
+
+
 def _band(om: NDArray) -> tuple[float, float, float]:
     return float(om.real.min()), float(om.real.max()), float(np.abs(om.imag).max())
 
@@ -310,7 +369,9 @@ def worst_case_amplification(kernel: ForcedKernel, rms: float, kind: str = "mass
     ∂q̄_0/∂Ω = uᵀ(∂f/∂Ω - ∂Z/∂Ω q̄)).  Blade 0 is no restriction (any blade is blade 0 after
     a rotation of the pattern).  Starts are random patterns symmetric about blade 0
     (Whitehead 1998: the extremal pattern is) and asymmetric ones; the amplification of
-    the best pattern is then re-measured over all blades and frequencies.  1-DOF blades.
+    the best pattern is then re-measured over all blades and frequencies.  1-DOF blades;
+    the kernel's structural coupling (ΔM, ΔK, tuned) enters Z unchanged by the pattern, so
+    the gradients above hold with it.
     """
     starts = _check_count(starts, "starts", "optimisation starts")
     r = _check_rms(rms)
@@ -327,12 +388,14 @@ def worst_case_amplification(kernel: ForcedKernel, rms: float, kind: str = "mass
     k0 = complex(kernel.Ksec[0, 0])
     e0 = np.zeros(N)
     e0[0] = 1
+    dM = np.zeros((N, N)) if kernel.dM is None else kernel.dM  # structural coupling (tuned)
+    dK = np.zeros((N, N)) if kernel.dK is None else kernel.dK
 
     def solve(x, Om):
         eps, dlt = (x, np.zeros(N)) if kind == "mass" else (np.zeros(N), x)
         Q, f, dQ, df = (v[0] for v in kernel.aero(Om, derivative=True))  # Ω²[A]/μ, force and d/dΩ
-        M = np.diag((1 + eps) * m0)
-        Z = np.diag((1 + dlt) * k0) - Om**2 * M - Q
+        M = np.diag((1 + eps) * m0) + dM
+        Z = np.diag((1 + dlt) * k0) + dK - Om**2 * M - Q
         dZ_dOm = -2 * Om * M - dQ
         q = np.linalg.solve(Z, f)
         u = np.linalg.solve(Z.T, e0)

@@ -1,0 +1,185 @@
+"""Engine-order forced response of the coupled, mistuned assembly (frequency domain).
+
+The equations are :class:`cascade_sim.mistuning.forced.ForcedKernel`'s with the tuned
+structural coupling added (ΔM̂, ΔK̂(1+jg_c) in blade coordinates)::
+
+    [K̂_mist + ΔK̂ − Ω² (M̂_mist + ΔM̂ + [A(k_R Ω)]/μ)] q̄ = (Ω²/μ) A_w(β_E) e^{j iβ_E} w̄/U
+
+Amplification = max over blades and the resonance band of |q̄_i| divided by the tuned
+rotor's peak over the same band (Whitehead's bound and when it holds:
+:mod:`cascade_sim.mistuning.forced`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..aero.source import AeroSource
+from ..errors import AnalysisError
+from ..mistuning.forced import ForcedKernel
+from ..mistuning.patterns import random_pattern
+from ..rotor import Rotor
+from ..structure.coupling import DiskCoupling
+
+
+def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int = 6, width: float | None = None,
+            candidates: int = 8, max_points: int = 40001) -> tuple[float, float]:
+    """max over Ω in ``window`` of max_i fun(Ω)[:, i] (a peak search).
+
+    A grid (``n_coarse`` points, or spacing ``width``/2 when a half-power width is given,
+    at most ``max_points``), then ``refine`` zooms of 21 points (10× each) about each of
+    the ``candidates`` highest local maxima of the grid (a mistuned assembly has many
+    narrow peaks; the highest grid sample need not be next to the highest peak).
+    ``fun`` maps Ω (n,) to amplitudes (n, N); it is called on chunks of ≤ 2000 points.
+
+    Parameters
+    ----------
+    fun : callable
+    window : (float, float)
+    n_coarse, refine, width, candidates, max_points : grid and zoom settings (above).
+
+    Returns
+    -------
+    (float, float)
+        The peak value and the Ω where it is.
+    """
+    lo, hi = float(window[0]), float(window[1])
+    n = n_coarse if not width else int(min(max_points, max(n_coarse, np.ceil(2 * (hi - lo) / width) + 1)))
+    Om = np.linspace(lo, hi, n)
+    a = np.concatenate([fun(Om[i:i + 2000]).max(axis=1) for i in range(0, n, 2000)])
+    inner = np.flatnonzero((a[1:-1] >= a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    idx = np.unique(np.r_[inner, 0, n - 1])
+    idx = idx[np.argsort(-a[idx])][:candidates]
+    best_i = int(np.argmax(a))
+    best, om_best = float(a[best_i]), float(Om[best_i])
+    h0 = Om[1] - Om[0]
+    for j in idx:
+        om, h, val = float(Om[j]), h0, float(a[j])
+        for _ in range(refine):
+            loc = np.clip(om + h * np.linspace(-1, 1, 21), lo, hi)
+            v = fun(loc).max(axis=1)
+            jj = int(np.argmax(v))
+            if v[jj] > val:
+                val, om = float(v[jj]), float(loc[jj])
+            h /= 10.0
+        if val > best:
+            best, om_best = val, om
+    return best, om_best
+
+
+def eo_window(kernel: ForcedKernel, rotor: Rotor, source: AeroSource, spread: float) -> tuple[float, float]:
+    """The band of the engine order's own wave: its tuned aeroelastic roots Re Ω_E (every
+    family, the coupling included, aerodynamics at k_R) widened by 1.5× the relative
+    frequency ``spread`` of the mistuning and 8 half-power widths, within the kernel's
+    grid.  The mistuned modes an engine order excites lie there (a strongly coupled
+    assembly's other waves are far away; a weakly coupled one has them all close).
+
+    Parameters
+    ----------
+    kernel : ForcedKernel
+    rotor : Rotor
+        The tuned (coupled) rotor of the kernel.
+    source : AeroSource
+    spread : float
+        Relative frequency spread of the mistuning (e.g. max |δ_i|).
+
+    Returns
+    -------
+    (float, float)
+        Ω band.
+    """
+    from ..mistuning.forced import coupled_omegas
+
+    om = coupled_omegas(rotor, source).reshape(rotor.n_blades, rotor.n_dof)[kernel.beta_index]
+    width = 8 * max(float(np.abs(om.imag).max()), 1e-4 * float(om.real.max()))
+    lo = float(om.real.min()) * (1 - 1.5 * spread) - width
+    hi = float(om.real.max()) * (1 + 1.5 * spread) + width
+    return max(lo, kernel.omega_range[0], 1e-3), min(hi, kernel.omega_range[1])
+
+
+def structure_response(kernel: ForcedKernel, rotor: Rotor, Omega: ArrayLike) -> NDArray[np.float64]:
+    """|q̄_i| of the kernel's DOF for the rotor's own full structure (any mistuning, per-mode
+    included; the coupling from the rotor), :meth:`ForcedKernel.solve`.
+
+    Parameters
+    ----------
+    kernel : ForcedKernel
+        The engine order, DOF and aerodynamics.
+    rotor : Rotor
+    Omega : array_like (n_Ω,)
+
+    Returns
+    -------
+    ndarray (n_Ω, N)
+    """
+    q = kernel.solve(rotor.mass_matrix(), rotor.stiffness_matrix(hysteretic=True), Omega)
+    return np.abs(q[..., kernel.dof])
+
+
+@dataclass
+class CouplingCurve:
+    """Amplification against coupling strength at a fixed mistuning level.
+
+    ``coupling`` (n_c,) k_c values; ``max``, ``mean`` (n_c,) over the ``patterns`` (S, N);
+    ``rms`` the mistuning level, ``kind`` mass or stiffness."""
+
+    coupling: NDArray[np.float64]
+    max: NDArray[np.float64]
+    mean: NDArray[np.float64]
+    patterns: NDArray[np.float64]
+    rms: float
+    kind: str
+
+    def to_json(self) -> dict:
+        """The curve as a JSON-ready dict."""
+        return {"coupling": self.coupling.tolist(), "max": self.max.tolist(), "mean": self.mean.tolist(),
+                "rms": self.rms, "kind": self.kind, "samples": int(self.patterns.shape[0])}
+
+    def plot(self, folder, name: str = "rotor") -> list:
+        """``<name>_amplification_vs_coupling.png`` in ``folder``."""
+        from pathlib import Path
+
+        from .plots import coupling_curve_plot
+
+        return [coupling_curve_plot(self.to_json(), Path(folder) / f"{name}_amplification_vs_coupling.png")]
+
+
+def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: int, coupling: ArrayLike,
+                              rms: float, samples: int = 20, kind: str = "stiffness", seed: int = 0,
+                              patterns: ArrayLike | None = None) -> CouplingCurve:
+    """The classic curve: amplification of random patterns of RMS ``rms`` against the
+    neighbour-spring stiffness k_c (:meth:`DiskCoupling.springs`, one value per blade
+    coordinate, nondimensional as K̂) of a 1-coordinate or P-coordinate blade.
+
+    Weak coupling: each blade responds alone at its own frequency, amplitude ≈ tuned
+    (amplification → 1 when the air does not couple either); strong coupling: the waves
+    are far apart and mistuning hardly mixes them (→ 1); in between, mistuning of the
+    order of the coupling's frequency spread localises and amplifies.  The strong-coupling
+    end falls back to 1 for blade stiffness mistuning (the disk's strain energy is tuned,
+    so the mistuning's share of every mode's stiffness shrinks); mass mistuning acts on the
+    whole kinetic energy and keeps splitting the forced wave's E/−E pair, so its curve
+    need not return to 1 (see the tests).
+    """
+    if kind not in ("mass", "stiffness"):
+        raise AnalysisError(f"kind = {kind!r}: expected 'mass' or 'stiffness'")
+    kc = np.atleast_1d(np.asarray(coupling, dtype=float))
+    if np.any(~np.isfinite(kc)) or np.any(kc < 0):
+        raise AnalysisError(f"coupling stiffness values must be finite and >= 0, got {kc.tolist()}")
+    N = rotor.n_blades
+    X = (np.asarray(patterns, dtype=float) if patterns is not None
+         else np.clip(random_pattern(N, rms, seed, size=samples), -0.5, 0.5))
+    mx, mn = np.empty(kc.size), np.empty(kc.size)
+    base = rotor.with_mistuning(np.zeros(N), np.zeros(N))
+    for i, k in enumerate(kc):
+        rot = base.with_coupling(DiskCoupling.springs(N, np.full(rotor.n_dof, k)) if k > 0 else None)
+        ker = ForcedKernel.from_rotor(rot, source, engine_order, max_spread=max(0.4, 3 * rms))
+        w = eo_window(ker, rot, source, float(np.abs(X).max()))
+        hw = 2 * max(ker.band[2], 1e-6)  # grid step ≤ half the narrowest half-power width
+        nc = int(min(4001, max(241, 2 * (w[1] - w[0]) / hw)))
+        tuned = ker.peak(None, None, w, n_coarse=nc)[0]
+        a = (ker.peak(X, None, w, n_coarse=nc) if kind == "mass" else ker.peak(None, X, w, n_coarse=nc))[0] / tuned
+        mx[i], mn[i] = float(np.max(a)), float(np.mean(a))
+    return CouplingCurve(coupling=kc, max=mx, mean=mn, patterns=X, rms=float(rms), kind=kind)
