@@ -28,7 +28,7 @@ def modes(model, aero: str = "fixed-k", rpm: float | None = None, engine_orders:
     mistuned assembly's modes and localisation, aerodynamic damping per ND, ZZENF data.
 
     Tuned: [K̂ + ΔK̂(β_n)] ψ = Ω²[M̂ + ΔM̂(β_n)] ψ per travelling wave (families p); mistuned:
-    the whole coupled structure; aerodynamic damping ζ = Im Ω/|Ω| of eq.63 per wave with the
+    the whole coupled structure; aerodynamic damping ζ = Im Ω / abs(Ω) of eq.63 per wave with the
     coupling (:mod:`cascade_sim.assembly.tuned`, :mod:`cascade_sim.assembly.mistuned`).
 
     Parameters
