@@ -192,10 +192,11 @@ def test_unique_incidence_refused():
     # exactly at (β, k) = (0, 0): refused by name
     with pytest.raises(AeroError, match="unique-incidence"):
         SupersonicCascade(**FAN).k2l([0.0], [0.0])
-    # near it (β = 0, k = 0.02) the upstream image sum converges too slowly: measured
-    # estimate 9 % (1.8 % at k = 0.1, 0.07 % at k = 0.3), refused by the default tol
+    # near it (β = 0, k = 0.01) both acoustic far-field rates of the upstream image sum go
+    # to zero with k and the summation's estimate grows: measured 2.1e-3 at k = 0.01
+    # (6e-4 at k = 0.02, 8e-4 at 0.05, 1e-5 at 0.1), refused by the default tol = 1e-3
     with pytest.raises(AeroError, match="not converged"):
-        SupersonicCascade(**FAN, n_panels=12).k2l([0.0], [0.02])
+        SupersonicCascade(**FAN, n_panels=12).k2l([0.0], [0.01])
 
 
 def test_acoustic_resonance_refused():
@@ -265,3 +266,55 @@ def test_model_file_selects_the_supersonic_cascade():
     d["aero"] = {"model": "possio", "mach": 1.3}
     with pytest.raises(ModelError, match=r"\[aero.mach\].*subsonic"):
         model_from_dict(d)
+
+
+# ---------------------------------------------------------------- the upstream image sum
+def _polylog(s, z):
+    # Li_s(z) = z/Γ(s) ∫₀^∞ t^{s−1}/(eᵗ − z) dt (|z| = 1, z ≠ 1): an integral representation,
+    # independent of any lattice summation, by adaptive quadrature (t = u² removes t^{−1/2})
+    f = lambda u: 2 * u ** (2 * s - 1) / (np.exp(u * u) - z)
+    re = integrate.quad(lambda u: f(u).real, 0, 8, limit=400, epsabs=1e-13)[0]
+    im = integrate.quad(lambda u: f(u).imag, 0, 8, limit=400, epsabs=1e-13)[0]
+    return z * (re + 1j * im) / special.gamma(s)
+
+
+@pytest.mark.parametrize("rate", [0.3, 0.04, -0.007])
+def test_corrected_weights_sum_slow_series(rate):
+    # Reference: polylogarithms by their integral representation.  The model of the upstream
+    # far field, a_n = zⁿ n^{−1/2}(1 + 0.7/n) + (−0.6)ⁿ-type fast terms e^{2.5jn} n^{−1/2},
+    # has the sum Li_{1/2}(z) + 0.7 Li_{3/2}(z) + Li_{1/2}(e^{2.5j}).  The windows are
+    # those of the operator's first pass (100–200 images); at rate 0.007 a plain window of
+    # 200 images is off by O(1).  Tolerance 1e-6 relative: the n^{−5/2} remainder is absent
+    # from the model, what is left is the C∞ windows' cut-off of the fast term.
+    from cascade_sim.aero.supersonic import _corrected_weights, _window, _window_sets
+
+    z, zf = np.exp(1j * rate), np.exp(2.5j)
+    n = np.arange(1, 201, dtype=float)
+    a = z ** n * n ** -0.5 * (1 + 0.7 / n) + zf ** n * n ** -0.5
+    ref = _polylog(0.5, z) + 0.7 * _polylog(1.5, z) + _polylog(0.5, zf)
+    for Ls in _window_sets((100, 200), 3):
+        w = _corrected_weights(n, Ls, np.array([rate]))
+        assert abs(np.sum(w * a) - ref) < 1e-6 * abs(ref)
+    plain = np.sum(_window(n, 200) * a)
+    if abs(rate) < 0.01:
+        assert abs(plain - ref) > 0.1 * abs(ref)        # the correction is what makes it converge
+
+
+def test_image_sum_near_cutoff_matches_long_plain_window(monkeypatch):
+    # Reference: the same cascade summed without the analytic slow-term correction
+    # (SLOW_RATE = 0: plain C∞ window of 1600 upstream images) at the fan's β = 13·2π/14,
+    # k = 0.495, whose m = −1 acoustic mode is near cut-off (rate −0.042 per image).  The
+    # plain sum's own estimate there is 4.4e-3 (measured); the corrected one (100–200 images)
+    # must agree within that, and its own estimate must be below the default tol 1e-3.
+    import cascade_sim.aero.supersonic as sup
+
+    beta, k = [2 * np.pi * 13 / 14], [0.495]
+    c = SupersonicCascade(**FAN, elastic_axis=0.2, n_panels=12)
+    q = c.k2l(beta, k)
+    assert c.error_estimate.max() < 1e-3
+    monkeypatch.setattr(sup, "SLOW_RATE", 0.0)
+    p = SupersonicCascade(**FAN, elastic_axis=0.2, n_panels=12, tol=1, windows=(800, 1600))
+    q_plain = p.k2l(beta, k)
+    est = float(p.error_estimate.max())
+    assert 1e-4 < est < 1e-2                         # the plain window converges, slowly
+    assert np.abs(q - q_plain).max() < est * np.abs(q).max()
