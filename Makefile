@@ -18,6 +18,7 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/cascade-sim demo models/fan14.toml --out $(OUT) --scenarios scenarios/*.toml
+	MPLBACKEND=Agg $(BIN)/python models/supersonic/seed_figures.py --out $(OUT)/seed_fan --quiet
 	MPLBACKEND=Agg $(BIN)/cascade-sim campbell models/fan_blade_beam.toml --json $(OUT)/fan_blade_beam_campbell.json --plot $(OUT)
 
 test: $(STAMP)

@@ -1,6 +1,6 @@
 """p-k benchmark: cost per velocity of a p-k solve against one fixed-k solve (eq.63).
 
-Models: the 14-blade 1-DOF fan (``models/fan14.toml``, 14 modes) and the 24-blade 2-DOF
+Models: the 14-blade 1-DOF fan (``models/fan14_incompressible.toml``, 14 modes) and the 24-blade 2-DOF
 mistuned compressor (``models/compressor24.toml``, 48 modes), at five velocities around the
 design point (three with ``--quick``).  Methods, timed in interleaved repeats (best of each):
 
@@ -118,7 +118,7 @@ def measure(quick: bool = False) -> dict[str, float]:
     """Run both models; print the table.  Returns ``pk_vs_fixed_k`` (the larger of the two
     models' one-point p-k / fixed-k ratios), ``pk_vs_fixed_k_fan``, ``pk_vs_fixed_k_compressor``,
     the sweep ratios ``pk_sweep_vs_fixed_k_*`` and the speed-ups over the old p-k ``pk_speedup_*``."""
-    cases = {"fan": _case("fan14", quick), "compressor": _case("compressor24", quick)}
+    cases = {"fan": _case("fan14_incompressible", quick), "compressor": _case("compressor24", quick)}
     print("## p-k cost per velocity (OPENBLAS_NUM_THREADS=1, best of interleaved repeats)\n")
     print("| model | modes | fixed-k [ms] | p-k one point [ms] | ratio | p-k sweep [ms/U] | ratio "
           "| p-k before [ms] | ratio before | aero calls | roots old vs new |")

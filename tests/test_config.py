@@ -146,18 +146,18 @@ def test_aero_cli_table_round_trip(tmp_path):
     from cascade_sim.aero import make_source
     from cascade_sim.rotor import Rotor
 
-    src_model = load_model(MODELS / "fan14.toml")
+    src_model = load_model(MODELS / "fan14_incompressible.toml")
     k_ref = Rotor.from_model(src_model).k_ref
     table = tmp_path / "fan.csv"
-    rc = main(["aero", str(MODELS / "fan14.toml"), "--out", str(table), "--k", f"0.3,0.4,{k_ref!r},0.6,0.7",
+    rc = main(["aero", str(MODELS / "fan14_incompressible.toml"), "--out", str(table), "--k", f"0.3,0.4,{k_ref!r},0.6,0.7",
                "--plot", str(tmp_path), "--quiet"])
     assert rc == 0 and table.is_file()
     assert len(list(tmp_path.glob("*.png"))) == 2
-    text = (MODELS / "fan14.toml").read_text()
+    text = (MODELS / "fan14_incompressible.toml").read_text()
     text = text.split("[aero]")[0] + '[aero]\nmodel = "table"\nfile = "fan.csv"\n'
     (tmp_path / "tab.toml").write_text(text)
     tab_model = load_model(tmp_path / "tab.toml")
     a = fl.fixed_k(Rotor.from_model(src_model), make_source(src_model)).Omega
     b = fl.fixed_k(Rotor.from_model(tab_model), make_source(tab_model)).Omega
     assert np.allclose(np.sort_complex(a), np.sort_complex(b), rtol=1e-9)
-    assert main(["aero", str(MODELS / "fan14.toml"), "--out", str(table), "--k", "0.5,0.2"]) == 2
+    assert main(["aero", str(MODELS / "fan14_incompressible.toml"), "--out", str(table), "--k", "0.5,0.2"]) == 2

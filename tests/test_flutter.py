@@ -223,7 +223,7 @@ def test_pk_damping_near_neutral_matches_exact_root():
 
 
 def test_fan_model_loads_and_has_seed_parameters():
-    m = load_model(MODELS / "fan14.toml")
+    m = load_model(MODELS / "fan14_incompressible.toml")
     r = Rotor.from_model(m)
     assert m.blades == 14 and r.dofs == ("torsion",)
     assert r.k_ref == pytest.approx(0.495, rel=1e-12)
@@ -234,7 +234,7 @@ def test_fan_model_loads_and_has_seed_parameters():
 def test_sweep_that_starts_unstable_says_so():
     # The fan is unstable at its design speed and above: a sweep from there finds no zero
     # crossing, and must say that the flutter speed lies below the sweep, not "no flutter".
-    m = load_model(MODELS / "fan14.toml")
+    m = load_model(MODELS / "fan14_incompressible.toml")
     r = Rotor.from_model(m)
     from cascade_sim.aero import make_source
 

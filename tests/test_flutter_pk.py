@@ -145,7 +145,7 @@ def test_pk_tuned_one_dof_equals_scalar_fixed_point_per_wave():
     # Tuned one-DOF rotor (the 14-blade fan): each travelling wave is a mode, and its p-k root is
     # the scalar fixed point Ω² = (k̂ - (V²/μ)Q_n(k))/m̂, k = Re Ω/V (eq.16 with p-k's k), found here
     # by Brent's method per wave.  1e-9: both converge k to ~1e-10 relative.
-    m = load_model(MODELS / "fan14.toml")
+    m = load_model(MODELS / "fan14_incompressible.toml")
     r, src = Rotor.from_model(m), make_source(m)
     V, mu = r.reduced_velocity, r.mass_ratio
     ms, ks = r.section_mass()[0, 0], r.section_stiffness()[0, 0]
@@ -162,7 +162,7 @@ def test_pk_tuned_one_dof_equals_scalar_fixed_point_per_wave():
     assert _one_to_one(res.s, np.array(ref)) < 1e-9
 
 
-@pytest.mark.parametrize("name", ["fan14", "compressor24"])
+@pytest.mark.parametrize("name", ["fan14_incompressible", "compressor24"])
 def test_pk_many_equals_one_point_at_a_time(name):
     # Batching over velocities (one aerodynamic call per iteration for all) changes nothing:
     # the same roots as separate cold solves, to the iteration tolerance.

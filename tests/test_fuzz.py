@@ -181,7 +181,7 @@ def _table_text() -> str:
 
 
 TABLE = _table_text()
-TABLE_MODEL = json.loads(json.dumps(MODELS["fan14.toml"]))
+TABLE_MODEL = json.loads(json.dumps(MODELS["fan14_incompressible.toml"]))
 TABLE_MODEL["aero"] = {"model": "table", "file": "t.csv"}
 
 
@@ -313,7 +313,7 @@ def test_fuzz_inputs_exit_0_with_valid_outputs_or_2_with_one_line(c):
             (d / "m.toml").write_text(to_toml(TABLE_MODEL))
             argv = [cmd[0], str(d / "m.toml"), *cmd[1:], "--quiet"]
         else:
-            model = to_toml(doc) if doc is not None else (ROOT / "models" / "fan14.toml").read_text()
+            model = to_toml(doc) if doc is not None else (ROOT / "models" / "fan14_incompressible.toml").read_text()
             (d / "m.toml").write_text(model)
             argv = [cmd[0], str(d / "m.toml"), *_fill(cmd[1:], d), *_fill(flags, d), "--quiet"]
         _run(argv, d)

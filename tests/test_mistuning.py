@@ -1,6 +1,6 @@
 """Mistuning design and statistics (seed eq.63, 85-92; Crawley & Hall 1985; Whitehead 1966).
 
-Aerodynamics: the seed's fan (models/fan14.toml: torsion, k = 0.495, μ = 182,
+Aerodynamics: the seed's fan (models/fan14_incompressible.toml: torsion, k = 0.495, μ = 182,
 r_α = 0.4731) with β-dependent operators, because a β-independent one (the isolated
 airfoil) gives [L] = L_0·I, all eigenvalues equal, and nothing for mistuning to do:
 
@@ -51,7 +51,7 @@ class Reactive(AeroSource):
 
 @pytest.fixture(scope="module")
 def fan():
-    return Rotor.from_model(load_model(MODELS / "fan14.toml"))
+    return Rotor.from_model(load_model(MODELS / "fan14_incompressible.toml"))
 
 
 @pytest.fixture(scope="module")
@@ -247,7 +247,7 @@ def test_one_dof_fan_margin_is_the_pk_margin(fan, pattern):
     # far outside the p-k form's tolerance for the tuned rotor (so the test tells the forms apart).
     from cascade_sim.aero import make_source
 
-    src = make_source(load_model(MODELS / "fan14.toml"))
+    src = make_source(load_model(MODELS / "fan14_incompressible.toml"))
     eps = np.zeros(14) if pattern == "tuned" else mt.alternate_pattern(14, 0.05)
     ref = fl.pk(fan.with_mistuning(mass=eps), src).margin
     ker = mt.StabilityKernel.from_rotor(fan, src)
@@ -440,7 +440,7 @@ def test_tuned_forced_response_is_the_travelling_wave_closed_form(fan, cascade):
     assert np.allclose(a, ref[:, None], rtol=1e-11)
 
 
-@pytest.mark.parametrize("model", ["fan14", "compressor24", "compressor24_table"])
+@pytest.mark.parametrize("model", ["fan14_incompressible", "compressor24", "compressor24_table"])
 def test_forced_response_sees_the_aerodynamics_at_the_forcing_frequency(model):
     # Reference: the tuned rotor under engine order r responds in wave r alone, so per
     # frequency a d×d solve with A(β_r, k_R Ω) evaluated directly at that Ω:
@@ -628,12 +628,12 @@ def test_cli_functions_write_json_and_plots(fan, cascade, tmp_path):
 
     from cascade_sim.mistuning_cli import run_mistune, run_montecarlo
 
-    out = run_mistune(str(MODELS / "fan14.toml"), 0.0, pattern="alternate", plot_dir=str(tmp_path),
+    out = run_mistune(str(MODELS / "fan14_incompressible.toml"), 0.0, pattern="alternate", plot_dir=str(tmp_path),
                       json_path=str(tmp_path / "m.json"), quiet=True, source=cascade, verify_pk=False)
     data = json.loads((tmp_path / "m.json").read_text())
     assert data["pattern"] == "alternate" and data["margin"] == pytest.approx(0.0, abs=1e-9)
     assert len(out["plots"]) == 2 and all(__import__("os").path.getsize(p) > 1000 for p in out["plots"])
-    mc = run_montecarlo(str(MODELS / "fan14.toml"), 0.01, 100, pattern="alternate", amplitude=0.05,
+    mc = run_montecarlo(str(MODELS / "fan14_incompressible.toml"), 0.01, 100, pattern="alternate", amplitude=0.05,
                         parallel=False, plot_dir=str(tmp_path), json_path=str(tmp_path / "mc.json"),
                         quiet=True, source=cascade)
     data = json.loads((tmp_path / "mc.json").read_text())
@@ -656,7 +656,7 @@ def test_montecarlo_json_is_strict_when_no_sample_is_stable(fan, tmp_path):
     # no sample is stable and there is no amplification: the JSON says null and why, never NaN.
     from cascade_sim.mistuning_cli import run_montecarlo
 
-    out = run_montecarlo(str(MODELS / "fan14.toml"), 0.001, 20, pattern="tuned", parallel=False, quiet=True,
+    out = run_montecarlo(str(MODELS / "fan14_incompressible.toml"), 0.001, 20, pattern="tuned", parallel=False, quiet=True,
                          json_path=str(tmp_path / "mc.json"))
     data = _strict_load(tmp_path / "mc.json")
     am = data["amplification"]
@@ -669,7 +669,7 @@ def test_mistune_json_is_strict_with_unreachable_cost_curve_targets(fan, cascade
     # ζ̄ = 0.5 is far past the centroid bound: the cost curve has null there, with the reason.
     from cascade_sim.mistuning_cli import run_mistune
 
-    run_mistune(str(MODELS / "fan14.toml"), 0.0, pattern="alternate", quiet=True, source=cascade,
+    run_mistune(str(MODELS / "fan14_incompressible.toml"), 0.0, pattern="alternate", quiet=True, source=cascade,
                 verify_pk=False, cost_curve_targets=[0.0, 0.5], cost_curve_blades=(6,), starts=2,
                 json_path=str(tmp_path / "m.json"), plot_dir=str(tmp_path))
     data = _strict_load(tmp_path / "m.json")
@@ -697,9 +697,9 @@ def _cli(argv, capsys):
 
 
 @pytest.mark.parametrize("argv,words", [
-    (["mistune", str(MODELS / "fan14.toml"), "--target-damping", "0", "--starts", "0"], ["--starts", "0"]),
-    (["mistune", str(MODELS / "fan14.toml"), "--target-damping", "0", "--starts", "-3"], ["--starts", "-3"]),
-    (["montecarlo", str(MODELS / "fan14.toml"), "--rms", "0.01", "--samples", "0", "--serial"],
+    (["mistune", str(MODELS / "fan14_incompressible.toml"), "--target-damping", "0", "--starts", "0"], ["--starts", "0"]),
+    (["mistune", str(MODELS / "fan14_incompressible.toml"), "--target-damping", "0", "--starts", "-3"], ["--starts", "-3"]),
+    (["montecarlo", str(MODELS / "fan14_incompressible.toml"), "--rms", "0.01", "--samples", "0", "--serial"],
      ["--samples", "0"]),
 ])
 def test_cli_refuses_counts_below_one(argv, words, capsys):
@@ -732,7 +732,7 @@ def test_montecarlo_estimate_scales_with_samples(fan, cascade):
 
 def test_cli_montecarlo_refuses_huge_sample_counts(capsys):
     # `--samples 1e9` (scientific notation accepted for a whole number): one line, exit 2.
-    code, err = _cli(["montecarlo", str(MODELS / "fan14.toml"), "--rms", "0.01", "--samples", "1e9",
+    code, err = _cli(["montecarlo", str(MODELS / "fan14_incompressible.toml"), "--rms", "0.01", "--samples", "1e9",
                       "--serial"], capsys)
     assert code == 2 and len(err) == 1 and "1000000000" in err[0] and "--force" in err[0]
 

@@ -14,7 +14,7 @@ from conftest import MODELS
 
 @pytest.fixture(scope="module")
 def fan():
-    m = load_model(MODELS / "fan14.toml")
+    m = load_model(MODELS / "fan14_incompressible.toml")
     r, src = Rotor.from_model(m), make_source(m)
     return r, src, mt.StabilityKernel.from_rotor(r, src)
 

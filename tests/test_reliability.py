@@ -124,24 +124,24 @@ def _one_line_error(capsys, rc, file_name: str, key: str | None, fragment: str) 
 # ------------------------------------------------------------------ model files
 MODEL_CASES = [
     # (case, base model, regex, replacement, key, fragment)
-    ("density 1e308", "fan14.toml", r"^density = .*", "density = 1e308", "flow.density", "range"),
-    ("velocity 1e308", "fan14.toml", r"^velocity = .*", "velocity = 1e308", "flow.velocity", "range"),
-    ("velocity 1e-9 (2 TiB)", "fan14.toml", r"^velocity = .*", "velocity = 1e-9", "flow.velocity", "range"),
-    ("velocity low: k > 10", "fan14.toml", r"^velocity = .*", "velocity = 0.5", "flow.velocity",
+    ("density 1e308", "fan14_incompressible.toml", r"^density = .*", "density = 1e308", "flow.density", "range"),
+    ("velocity 1e308", "fan14_incompressible.toml", r"^velocity = .*", "velocity = 1e308", "flow.velocity", "range"),
+    ("velocity 1e-9 (2 TiB)", "fan14_incompressible.toml", r"^velocity = .*", "velocity = 1e-9", "flow.velocity", "range"),
+    ("velocity low: k > 10", "fan14_incompressible.toml", r"^velocity = .*", "velocity = 0.5", "flow.velocity",
      "reduced frequency"),
-    ("gap/chord 1e308", "fan14.toml", r"^gap_chord = .*", "gap_chord = 1e308", "aero.gap_chord", "range"),
-    ("semi-chord 1e308", "fan14.toml", r"^semi_chord = .*", "semi_chord = 1e308", "blade.semi_chord", "range"),
-    ("damping 1e308", "fan14.toml", r"^structural_damping = .*", "structural_damping = 1e308",
+    ("gap/chord 1e308", "fan14_incompressible.toml", r"^gap_chord = .*", "gap_chord = 1e308", "aero.gap_chord", "range"),
+    ("semi-chord 1e308", "fan14_incompressible.toml", r"^semi_chord = .*", "semi_chord = 1e308", "blade.semi_chord", "range"),
+    ("damping 1e308", "fan14_incompressible.toml", r"^structural_damping = .*", "structural_damping = 1e308",
      "blade.structural_damping", "range"),
-    ("stagger 89.7", "fan14.toml", r"^stagger = .*", "stagger = 89.7", "aero.stagger", "0.5°"),
-    ("n_panels 2000 (4.6 GB)", "fan14.toml", r"^stagger = .*", "stagger = 60.0\nn_panels = 2000",
+    ("stagger 89.7", "fan14_incompressible.toml", r"^stagger = .*", "stagger = 89.7", "aero.stagger", "0.5°"),
+    ("n_panels 2000 (4.6 GB)", "fan14_incompressible.toml", r"^stagger = .*", "stagger = 60.0\nn_panels = 2000",
      "aero.n_panels", "GiB"),
-    ("rotor name path", "fan14.toml", r"^name = .*", 'name = "../../x"', "rotor.name", "not a path"),
-    ("rotor name NUL", "fan14.toml", r"^name = .*", 'name = "a\\u0000b"', "rotor.name", "NUL"),
-    ("rotor name dot (export-fmu)", "fan14.toml", r"^name = .*", 'name = "fan.v2"', "rotor.name", "'.'"),
-    ("rotor name 300 chars", "fan14.toml", r"^name = .*", f'name = "{"x" * 300}"', "rotor.name", "too long"),
+    ("rotor name path", "fan14_incompressible.toml", r"^name = .*", 'name = "../../x"', "rotor.name", "not a path"),
+    ("rotor name NUL", "fan14_incompressible.toml", r"^name = .*", 'name = "a\\u0000b"', "rotor.name", "NUL"),
+    ("rotor name dot (export-fmu)", "fan14_incompressible.toml", r"^name = .*", 'name = "fan.v2"', "rotor.name", "'.'"),
+    ("rotor name 300 chars", "fan14_incompressible.toml", r"^name = .*", f'name = "{"x" * 300}"', "rotor.name", "too long"),
     ("mistuning 1e308", "compressor24.toml", r"^amplitude = .*", "amplitude = 0.01\n", None, ""),
-    ("blades 1e9", "fan14.toml", r"^blades = .*", "blades = 1000000000", "rotor.blades", "at most"),
+    ("blades 1e9", "fan14_incompressible.toml", r"^blades = .*", "blades = 1000000000", "rotor.blades", "at most"),
 ]
 
 
@@ -264,7 +264,7 @@ def test_fit_k_max_bound_is_the_blades_reduced_frequency(tmp_path):
 
 
 def test_fit_cli_k_max_refused(capsys):
-    rc = main(["fit", str(ROOT / "models" / "fan14.toml"), "--k-max", "1e-9", "--quiet"])
+    rc = main(["fit", str(ROOT / "models" / "fan14_incompressible.toml"), "--k-max", "1e-9", "--quiet"])
     _one_line_error(capsys, rc, "", None, "--k-max")
 
 
@@ -290,7 +290,7 @@ def test_k_points_sets_the_fit_grid(tmp_path):
 # ------------------------------------------------------------------ command line
 def test_sweep_too_fine_refused_before_allocating(capsys):
     # 0.5:3:1e-9 is 2.5e9 velocities (20 GB for the grid alone)
-    rc = main(["flutter", str(ROOT / "models" / "fan14.toml"), "--sweep-velocity", "0.5:3:1e-9", "--quiet"])
+    rc = main(["flutter", str(ROOT / "models" / "fan14_incompressible.toml"), "--sweep-velocity", "0.5:3:1e-9", "--quiet"])
     err = _one_line_error(capsys, rc, "", None, "--sweep-velocity")
     assert "2.5e+09" in err and "5000" in err
 

@@ -58,7 +58,7 @@ def test_travelling_wave_free_response_has_eigenvalue_rate():
     from conftest import MODELS
     from cascade_sim.config import load_model
 
-    model = load_model(MODELS / "fan14.toml")
+    model = load_model(MODELS / "fan14_incompressible.toml")
     rotor, src = Rotor.from_model(model), make_source(model)
     fit = ss.fit_rotor_aero(rotor, src, "roger-opt", 4)
     sys = ss.rotor_statespace(rotor, fit)
@@ -292,7 +292,7 @@ def test_rub_on_a_tuned_torsion_rotor_with_aerodynamics():
     from conftest import MODELS
     from cascade_sim.config import load_model
 
-    model = load_model(MODELS / "fan14.toml")
+    model = load_model(MODELS / "fan14_incompressible.toml")
     data = {"scenario": {"duration": 0.004, "time_step": 1e-5},
             "disturbance": [{"kind": "rub", "rotor_speed": 6000.0, "zone_extent": 30.0, "depth": 1e-4,
                              "stiffness": 1e7, "contact_point": 0.9}]}

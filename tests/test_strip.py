@@ -128,7 +128,7 @@ def _section_as_strip(model_path, n_blades=None, mistuning=None):
 
 
 @pytest.mark.parametrize("path, mist", [("compressor24.toml", None), ("hp1_section.toml", None),
-                                        ("fan14.toml", {"mass": 0.02 * np.cos(np.arange(14))})])
+                                        ("fan14_incompressible.toml", {"mass": 0.02 * np.cos(np.arange(14))})])
 def test_one_station_strip_is_the_typical_section(path, mist):
     # The same equations written two ways (eq.54 with one station and Ψ = I): eigenvalues
     # of the fixed-k problem and of p-k agree to rounding; 1e-10 relative allows for the

@@ -219,7 +219,7 @@ def test_seed_fan_influence_coefficients_and_tuned_stability():
     # c/s = 1.404, μ = 182, r_α = 0.4731 the influence coefficients are strongly
     # banded with Im L_0 < 0 (self-damped) and four of the 14 tuned eigenvalues are
     # unstable.  Stagger and pitch axis are not in the seed: those of
-    # models/supersonic/fan14_supersonic.toml (60°, a = +0.2).  Qualitative findings:
+    # models/supersonic/fan14_supersonic.toml (55°, a = 0).  Qualitative findings:
     # the tolerance is the statement itself (sign, banding ratio < 1/3, count = 4);
     # the count is 4 at N = 32 and N = 48 (models/supersonic/scan_fan14.py).
     import tomllib
@@ -261,7 +261,7 @@ def test_model_file_selects_the_supersonic_cascade():
 
     m = load_model(MODELS / "supersonic" / "fan14_supersonic.toml")
     src = make_source(m)
-    assert isinstance(src, SupersonicCascade) and src.mach == 1.317 and src.elastic_axis == 0.2
+    assert isinstance(src, SupersonicCascade) and src.mach == 1.317 and src.elastic_axis == 0.0
     d = copy.deepcopy(compressor_dict(4))
     d["aero"] = {"model": "possio", "mach": 1.3}
     with pytest.raises(ModelError, match=r"\[aero.mach\].*subsonic"):

@@ -97,7 +97,10 @@ Assumptions and limits (checked, an :class:`AeroError` otherwise)
 * Acoustic resonance: an upstream acoustic mode ``e^{−jαx+jγy}`` with
   ``−α s sin ξ + γ s cos ξ = β + 2πm`` at its cut-off (double root of
   ``α² + γ² = M²(k − α)²``) makes the coefficients singular; points within
-  ``RESONANCE_TOL`` of it are refused with the mode number.
+  ``RESONANCE_TOL`` of it (normalised discriminant) are refused with the mode
+  number, and so are points where the image sum's far-field phase advance per
+  blade (the same cut-off seen from the sum) is below ``MIN_RATE``.  Close to
+  a cut-off the coefficients vary like the square root of the distance to it.
 
 References
 ----------
@@ -121,14 +124,14 @@ from .source import AeroSource, as_beta, as_k
 from .theodorsen import GUST_REFERENCES
 
 __all__ = ["SupersonicCascade", "isolated_airfoil_k2l", "ackeret_lift_slope", "cutoff_discriminant",
-           "TRANSONIC_BAND", "AXIAL_MARGIN", "RESONANCE_TOL", "SLOW_RATE"]
+           "TRANSONIC_BAND", "AXIAL_MARGIN", "RESONANCE_TOL", "SLOW_RATE", "MIN_RATE"]
 
 #: relative Mach numbers refused as transonic (linear theory invalid)
 TRANSONIC_BAND = (0.9, 1.1)
 #: refuse axial Mach numbers above 1 − AXIAL_MARGIN
 AXIAL_MARGIN = 0.02
 #: relative distance to an acoustic cut-off that is refused
-RESONANCE_TOL = 1e-3
+RESONANCE_TOL = 1e-4
 #: |phase advance per image| of an acoustic far-field term below which it is summed analytically
 SLOW_RATE = 0.5
 #: a slow rate below this is an acoustic resonance (refused)
