@@ -11,7 +11,8 @@ Figures (in --out, default out/seed_fan):
   13, 14 and alternate, Fig. 11) and ``--scatter-rms 0.01`` (worst case and Monte Carlo,
   Figs 15-16), its eigenvalues (Fig. 13) and pattern (Fig. 14);
 * fig12/ — optimal design at ζ̄ = 0 (eigenvalues, Fig. 12; pattern for Fig. 14);
-* fig14_m0005/ — optimal design at ζ̄ = −0.005 (the first pattern of Fig. 14);
+* fig14_m0002/ — optimal design at ζ̄ = −0.002 (the first pattern of Fig. 14; the seed starts
+  at −0.005, below our tuned margin −0.0040, where no mistuning is needed);
 * one_sided/ — the added-mass-only (``--sided one``) optimal and alternate designs at 0.002.
 
 Usage (repository root): ``PYTHONPATH=src python models/supersonic/seed_figures.py [--out DIR]
@@ -74,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="out/seed_fan")
     p.add_argument("--model", default=str(ROOT / "models" / "fan14.toml"))
-    p.add_argument("--samples", type=int, default=300, help="Monte Carlo samples per scatter level")
+    p.add_argument("--samples", type=int, default=100, help="Monte Carlo samples per scatter level")
     p.add_argument("--quiet", action="store_true")
     a = p.parse_args(argv)
     out, model, q = Path(a.out), a.model, a.quiet
@@ -83,18 +84,19 @@ def main(argv: list[str] | None = None) -> int:
     fig9(L, out / "fig09_influence.png")
     tuned = run_flutter(model, "fixed-k", plot_dir=str(out / "fig10"), quiet=q)
     main_run = run_mistune(model, 0.002, "optimal", plot_dir=str(out / "fig11_12_14_15_16"), quiet=q,
-                           cost_curve_targets=[-0.005, 0.0, 0.001, 0.002, 0.003],
+                           cost_curve_targets=[-0.002, 0.0, 0.002, 0.004],
                            scatter_rms=0.01, scatter_samples=a.samples)
-    z0 = run_mistune(model, 0.0, "optimal", plot_dir=str(out / "fig12"), quiet=q)
-    zm = run_mistune(model, -0.005, "optimal", plot_dir=str(out / "fig14_m0005"), quiet=q)
-    one = run_mistune(model, 0.002, "optimal", plot_dir=str(out / "one_sided"), quiet=q, sided="one")
+    z0 = run_mistune(model, 0.0, "optimal", plot_dir=str(out / "fig12"), quiet=q, starts=4)
+    zm = run_mistune(model, -0.002, "optimal", plot_dir=str(out / "fig14_m0002"), quiet=q, starts=4)
+    one = run_mistune(model, 0.002, "optimal", plot_dir=str(out / "one_sided"), quiet=q, sided="one",
+                      starts=4)
     deg = main_run["degradation"]
     summary = {
         "influence_coefficients": {"re": L.real.tolist(), "im": L.imag.tolist()},
         "n_unstable_tuned": int(sum(1 for m in main_run["tuned_modes"] if m[1] < 0)),
         "psi_opt_two": main_run["psi"], "psi_alt_two": main_run["alternate_psi"],
         "psi_opt_one": one["psi"], "psi_alt_one": one["alternate_psi"],
-        "psi_opt_zeta0": z0["psi"], "psi_opt_zeta_m0005": zm["psi"],
+        "psi_opt_zeta0": z0["psi"], "psi_opt_zeta_m0002": zm["psi"],
         "cost_curve": main_run["cost_curve"],
         "scatter_1pct": {name: {"design": d["worst"][0], "worst": d["worst"][-1], "mean": d["mean"][-1],
                                 "p_flutter": d["p_flutter"][-1]} for name, d in deg.items()},

@@ -5,7 +5,7 @@ fan of ``models/supersonic/fan14_supersonic.toml`` (M = 1.317, s/c = 1/1.404, st
 55°, elastic axis a = 0, mid-chord; 48 cells, image-sum tol 1e-3) on the interblade phases of
 N = 12, 13 and 14 blades (36 distinct β = 2πr/N) and a k grid fine around the seed's
 k = 0.495 (0.005 from 0.35 to 0.65, where the mistuned families and the p-k checks
-live) and coarser outside (0.05 ... 5.5, enough for the demo's p-k sweep 0.1U ... 1.6U).
+live) and coarser outside (0.02 ... 5.5, enough for the demo's p-k sweep 0.1U ... 1.6U).
 
 The supersonic coefficients are singular at acoustic cut-off (a square-root branch
 point at each (β, k) where an upstream mode changes from cut-off to propagating; over
@@ -43,7 +43,7 @@ LOOSE_TOLS = (5e-3, 2e-2)   # accepted, in turn, where no shifted k meets the op
 def k_grid() -> np.ndarray:
     """Nominal k points (before shifts off the resonances)."""
     return np.unique(np.round(np.concatenate([
-        np.arange(0.05, 0.35, 0.02), np.arange(0.35, 0.65 + 1e-9, 0.005),
+        [0.02, 0.035], np.arange(0.05, 0.35, 0.02), np.arange(0.35, 0.65 + 1e-9, 0.005),
         np.arange(0.70, 2.0, 0.1), np.arange(2.0, 5.5 + 1e-9, 0.5)]), 6))
 
 
