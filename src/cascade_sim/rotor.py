@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from .aero.source import AeroSource
 from .config import Model
 from .errors import ModelError
+from .structure.coupling import DiskCoupling
 from .structure.blade import SECTION_DOF_INDEX, SECTION_SYMBOL, BladeStructure, section_blade
 from .transforms import block_diag_stack, interblade_phases
 
@@ -46,7 +47,7 @@ FORCE_SIGN = np.array([-1.0, 1.0])  # f = [-L/b, M/b²]
 
 @dataclass(frozen=True)
 class Rotor:
-    """A rotor of N structurally uncoupled blades (see module docstring).
+    """A rotor of N blades, structurally uncoupled or coupled through ``coupling`` (see module docstring).
 
     Build it with :meth:`from_model`.  Nondimensional matrices are per unit
     reference mass and ω_R².
@@ -73,6 +74,14 @@ class Rotor:
     mode_mistuning: NDArray[np.float64] | None = None
     southwell: NDArray[np.float64] | None = None  # S_p per coordinate (structure.speed)
     rotor_speed: float = 0.0  # rpm
+    coupling: DiskCoupling | None = None  # tuned disk/shroud coupling (structure.coupling)
+
+    def __post_init__(self) -> None:
+        c = self.coupling
+        if c is not None and (c.n_blades, c.n_dof) != (self.n_blades, self.blade.n_dof):
+            raise ModelError(f"the structural coupling is for {c.n_blades} blades of {c.n_dof} coordinates, the "
+                             f"rotor has {self.n_blades} blades of {self.blade.n_dof} (a coupled rotor cannot "
+                             "change its blade count)", key="coupling")
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -91,6 +100,18 @@ class Rotor:
                                  f"blade coordinate {list(rotor.dofs)})", file=model.file, key="speed.southwell")
             S = np.broadcast_to(np.asarray(spd["southwell"], dtype=float), (rotor.n_dof,)).copy()
             rotor = dataclasses.replace(rotor, southwell=S)
+        spec = getattr(model, "coupling", None)
+        if spec is not None:
+            from .structure.coupling import coupling_from_spec
+
+            table = "coupling" if spec["model"] == "springs" else "structure"
+            try:
+                rotor = rotor.with_coupling(coupling_from_spec(spec, rotor.blade, rotor.n_blades))
+            except ModelError as exc:
+                if exc.file is not None:
+                    raise
+                msg = str(exc).removeprefix(f"[{exc.key}] ") if exc.key else str(exc)
+                raise ModelError(msg, file=str(spec.get("file", model.file)), key=exc.key or table) from None
         mm = getattr(model, "mode_mistuning", None)
         if mm is None:
             return rotor
@@ -136,6 +157,13 @@ class Rotor:
         if not (np.isfinite(rpm) and rpm >= 0):
             raise ModelError(f"rotor speed must be a finite number >= 0 rpm, got {rpm!r}")
         return dataclasses.replace(self, rotor_speed=float(rpm))
+
+    def with_coupling(self, coupling: DiskCoupling | None) -> "Rotor":
+        """A copy with another tuned structural coupling (None: uncoupled blades)."""
+        if coupling is not None and (coupling.n_blades, coupling.n_dof) != (self.n_blades, self.n_dof):
+            raise ModelError(f"the coupling is for {coupling.n_blades} blades of {coupling.n_dof} coordinates, "
+                             f"the rotor has {self.n_blades} blades of {self.n_dof}", key="coupling")
+        return dataclasses.replace(self, coupling=coupling)
 
     def with_flow(self, velocity: float | None = None, density: float | None = None) -> "Rotor":
         """A copy at another flow velocity and/or density (blade mass kept)."""
@@ -264,13 +292,34 @@ class Rotor:
             k = k * (1.0 + 1j * self.damping)[None, :, None]
         return k
 
+    @property
+    def is_coupled(self) -> bool:
+        """True when the blades are coupled structurally (disk, shroud)."""
+        return self.coupling is not None
+
+    def coupling_blocks(self, hysteretic: bool = True) -> tuple[NDArray, NDArray]:
+        """(ΔM̂(β_n), ΔK̂(β_n)) of the structural coupling, (N, d, d) each, zeros when uncoupled
+        (travelling-wave coordinates, :mod:`cascade_sim.structure.coupling`)."""
+        if self.coupling is None:
+            z = np.zeros((self.n_blades, self.n_dof, self.n_dof), dtype=complex)
+            return z, z.copy()
+        return self.coupling.blocks(hysteretic)
+
     def mass_matrix(self) -> NDArray[np.float64]:
-        """M̂ of the whole rotor (N·d × N·d), blade-major, eq.9/63."""
-        return block_diag_stack(self.mass_blocks())
+        """M̂ of the whole rotor (N·d × N·d), blade-major, eq.9/63: the blades' blocks plus
+        the coupling's block-circulant ΔM."""
+        m = block_diag_stack(self.mass_blocks())
+        if self.coupling is not None:
+            m = m + self.coupling.blade_matrices(hysteretic=False)[0]
+        return m
 
     def stiffness_matrix(self, hysteretic: bool = True) -> NDArray:
-        """K̂ of the whole rotor, with (1+jg) when ``hysteretic``."""
-        return block_diag_stack(self.stiffness_blocks(hysteretic))
+        """K̂ of the whole rotor, with (1+jg) when ``hysteretic``: the blades' blocks plus the
+        coupling's block-circulant ΔK (with its own loss factor)."""
+        k = block_diag_stack(self.stiffness_blocks(hysteretic))
+        if self.coupling is not None:
+            k = k + self.coupling.blade_matrices(hysteretic)[1]
+        return k
 
     def blade_frequencies(self) -> NDArray[np.float64]:
         """In-vacuum natural frequencies of every blade (N, d), nondimensional (Ω = ω/ω_R)."""
@@ -278,6 +327,36 @@ class Rotor:
         k = self.stiffness_blocks(hysteretic=False)
         lam = np.linalg.eigvals(np.linalg.solve(m, k)).real
         return np.sqrt(np.sort(lam, axis=1))
+
+    @property
+    def has_coupling_mass(self) -> bool:
+        """True when the structural coupling carries mass (ΔM̂ ≠ 0): the rotor's mass matrix is
+        then not block-diagonal per blade."""
+        return self.coupling is not None and bool(np.any(self.coupling.mass))
+
+    def assembly_frequencies(self) -> NDArray[np.float64]:
+        """In-vacuum natural frequencies of the whole rotor (N·d,), ascending, nondimensional
+        (Ω = ω/ω_R): the blades' own when uncoupled; with a structural coupling those of the
+        assembly, K̂ φ = Ω² M̂ φ with the coupling (per nodal diameter when tuned, eq.13)."""
+        if self.coupling is None:
+            return np.sort(self.blade_frequencies().ravel())
+        if self.is_tuned:
+            dm, dk = self.coupling.blocks(hysteretic=False)
+            m = self.mass_blocks()[0][None] + dm
+            k = self.stiffness_blocks(hysteretic=False)[0][None] + dk
+            lam = np.concatenate([np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(mm), kk)
+                                                     @ np.linalg.inv(np.linalg.cholesky(mm)).conj().T)
+                                  for mm, kk in zip(m, k)])
+        else:
+            import scipy.linalg as sla
+
+            lam = sla.eigvalsh(self.stiffness_matrix(hysteretic=False).real, self.mass_matrix())
+        return np.sqrt(np.sort(np.maximum(lam.real, 0.0)))
+
+    def max_frequency(self) -> float:
+        """The highest in-vacuum natural frequency (nondimensional): of the assembly when the
+        blades are coupled structurally, else of the blades."""
+        return float(self.assembly_frequencies().max())
 
     # ------------------------------------------------------------------ SI matrices
     def si_scale(self) -> NDArray[np.float64]:
