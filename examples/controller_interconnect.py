@@ -1,6 +1,6 @@
 """A time-domain rotor model coupled with a controller through ``control.interconnect``.
 
-The 14-blade fan of models/fan14.toml flutters at its operating velocity (a torsion travelling
+The 14-blade fan of models/fan14_incompressible.toml flutters at its operating velocity (a torsion travelling
 wave with negative damping).  ``cs.rotor_statespace`` gives the rotor with its rational-fit
 aerodynamics as a ``control.StateSpace`` with named signals (``force_alpha[i]`` in,
 ``blade_alpha_dot[i]`` out, ...); a blade-by-blade torsional damper (moment = -c·α̇, an
@@ -18,7 +18,7 @@ from _common import MODELS, SMALL, out_dir, pyplot
 import cascade_sim as cs
 
 OUT = out_dir("controller_interconnect")
-model = cs.load_model(MODELS / "fan14.toml")
+model = cs.load_model(MODELS / "fan14_incompressible.toml")
 N = model.blades
 rotor = cs.rotor_statespace(model)                  # states [q, q̇, lags] of all blades
 print(f"rotor model: {rotor.nstates} states, {rotor.ninputs} inputs, {rotor.noutputs} outputs")

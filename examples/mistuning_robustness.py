@@ -1,6 +1,6 @@
 """Optimal vs alternate mistuning, and their robustness to manufacturing scatter.
 
-The tuned 14-blade fan (models/fan14.toml) flutters (least damping ratio -0.016).
+The tuned 14-blade fan (models/fan14_incompressible.toml) flutters (least damping ratio -0.016).
 Intentional mistuning can buy a margin ζ̄ = 0.002: the optimal pattern (least mistuning ψ,
 eq.90a-91) against the alternate ±Δ pattern.  Both are then scattered by random blade-mass
 errors (eq.92): worst case and Monte Carlo mean of the margin and the probability of flutter
@@ -15,7 +15,7 @@ from _common import MODELS, SMALL, out_dir, pyplot
 import cascade_sim as cs
 
 OUT = out_dir("mistuning_robustness")
-MODEL = MODELS / "fan14.toml"
+MODEL = MODELS / "fan14_incompressible.toml"
 target = 0.002
 design = cs.mistune(MODEL, target, pattern="optimal", starts=2 if SMALL else 8, scatter_rms=0.01,
                     scatter_samples=20 if SMALL else 1000)

@@ -89,8 +89,8 @@ def test_flutter_is_both_the_module_and_the_analysis():
     from cascade_sim import flutter as fl
 
     assert fl is cs.flutter and isinstance(fl, types.ModuleType) and callable(fl.pk)
-    res = cs.flutter(MODELS / "fan14.toml", method="fixed-k")
-    b = cs.build(MODELS / "fan14.toml")
+    res = cs.flutter(MODELS / "fan14_incompressible.toml", method="fixed-k")
+    b = cs.build(MODELS / "fan14_incompressible.toml")
     direct = fl.fixed_k(b.rotor, b.source)
     np.testing.assert_allclose(np.sort_complex(res.analysis.s), np.sort_complex(direct.s), rtol=0, atol=0)
 
@@ -104,14 +104,14 @@ def _cli_json(tmp_path, argv: list[str]) -> dict:
 
 @pytest.mark.parametrize("argv,call", [
     # 1-DOF tuned rotor, built-in aerodynamics, one velocity
-    (["flutter", "fan14.toml", "--method", "fixed-k"], lambda m: cs.flutter(m, method="fixed-k")),
+    (["flutter", "fan14_incompressible.toml", "--method", "fixed-k"], lambda m: cs.flutter(m, method="fixed-k")),
     # 2-DOF mistuned rotor, a user's table, a p-k sweep
     (["flutter", "compressor24_table.toml", "--method", "pk", "--sweep-velocity", "120:240:40"],
      lambda m: cs.flutter(m, method="pk", sweep_velocity="120:240:40")),
     (["fit", "compressor24_table.toml", "--lags", "3"], lambda m: cs.fit(m, lags=3)),
     (["campbell", "fan_blade_beam.toml", "--engine-orders", "1,2,3"],
      lambda m: cs.campbell(m, engine_orders=[1, 2, 3])),
-    (["mistune", "fan14.toml", "--target-damping", "0", "--pattern", "alternate"],
+    (["mistune", "fan14_incompressible.toml", "--target-damping", "0", "--pattern", "alternate"],
      lambda m: cs.mistune(m, 0.0, pattern="alternate")),
 ])
 def test_result_json_is_the_json_the_command_writes(tmp_path, argv, call):
@@ -127,7 +127,7 @@ def test_result_json_is_the_json_the_command_writes(tmp_path, argv, call):
 
 def test_the_command_prints_the_results_summary(tmp_path, capsys):
     # `cascade-sim flutter` prints the report of cs.flutter, then the files it wrote
-    model = str(MODELS / "fan14.toml")
+    model = str(MODELS / "fan14_incompressible.toml")
     assert main(["flutter", model, "--method", "pk", "--json", str(tmp_path / "f.json")]) == 0
     out = capsys.readouterr().out.rstrip("\n").split("\n")
     res = cs.flutter(model, method="pk")
@@ -147,7 +147,7 @@ def test_a_loaded_model_and_its_path_give_the_same_result():
 
 
 def test_result_fields_read_as_attributes_and_items_and_plots_are_written(tmp_path):
-    res = cs.flutter(MODELS / "fan14.toml", method="pk", sweep_velocity="100:300:50")
+    res = cs.flutter(MODELS / "fan14_incompressible.toml", method="pk", sweep_velocity="100:300:50")
     assert res.flutter_velocity == res["flutter_velocity"] == res.data["flutter_velocity"]
     assert "modes" in res and "sweep" in res.keys()
     with pytest.raises(AttributeError, match="no field 'nope'"):
@@ -176,7 +176,7 @@ def test_rotor_statespace_in_vacuum_has_the_blades_natural_frequencies():
     # Closed form. 1-DOF (fan14, torsion, g = 0): every pole is ±i·2π·f_α.  2-DOF typical
     # section (compressor24, g = 0): ω² are the roots of (ω_h² - ω²)(ω_α² - ω²) = ω⁴ x_α²/r_α²
     # (the coupled mass matrix [[1, x_α], [x_α, r_α²]]).  Tolerance: eigenvalue rounding.
-    fan = _tuned_untouched("fan14.toml")
+    fan = _tuned_untouched("fan14_incompressible.toml")
     sys = cs.rotor_statespace(fan.model, aero=False)
     p = sys.poles()
     np.testing.assert_allclose(np.abs(p.imag), 2 * np.pi * 200.0, rtol=1e-9)
@@ -209,9 +209,9 @@ def test_rotor_statespace_poles_are_the_statespace_flutter_eigenvalues():
 
 
 def test_build_with_a_velocity_is_the_model_at_that_velocity():
-    b = cs.build(MODELS / "fan14.toml", velocity=100.0)
+    b = cs.build(MODELS / "fan14_incompressible.toml", velocity=100.0)
     assert b.rotor.velocity == 100.0 and b.model.flow.velocity == 100.0
-    direct = cs.flutter(MODELS / "fan14.toml", method="fixed-k", velocity=100.0)
+    direct = cs.flutter(MODELS / "fan14_incompressible.toml", method="fixed-k", velocity=100.0)
     assert cs.flutter(b, method="fixed-k").modes == direct.modes
 
 
@@ -222,11 +222,11 @@ def test_bad_input_raises_our_errors_naming_what_is_wrong(tmp_path):
     with pytest.raises(ModelError, match="cannot read model file"):
         cs.load_model(tmp_path / "missing.toml")
     with pytest.raises(OptionError, match="sweep_velocity: expected increasing positive velocities"):
-        cs.flutter(MODELS / "fan14.toml", sweep_velocity=[200.0, 100.0])
+        cs.flutter(MODELS / "fan14_incompressible.toml", sweep_velocity=[200.0, 100.0])
     with pytest.raises(AnalysisError, match="fit: expected a RotorFit"):
-        cs.rotor_statespace(MODELS / "fan14.toml", fit="roger")
+        cs.rotor_statespace(MODELS / "fan14_incompressible.toml", fit="roger")
     with pytest.raises(OptionError, match="--lags: 30 is not in"):
-        cs.fit(MODELS / "fan14.toml", lags=30)
+        cs.fit(MODELS / "fan14_incompressible.toml", lags=30)
     with pytest.raises(AnalysisError, match="engine-orders must be positive integers"):
         cs.campbell(MODELS / "fan_blade_beam.toml", engine_orders=[1.5])
     with pytest.raises(ModelError, match="duration"):
@@ -248,7 +248,7 @@ def test_load_scenario_with_changes_and_simulate(tmp_path):
 
 def test_montecarlo_result_is_the_commands_json_but_for_the_wall_time(tmp_path):
     # the same seeded samples (serial both): every field equal but the run's own timing
-    model = str(MODELS / "fan14.toml")
+    model = str(MODELS / "fan14_incompressible.toml")
     cli = _cli_json(tmp_path, ["montecarlo", model, "--rms", "0.002", "--samples", "40", "--serial"])
     res = cs.montecarlo(model, 0.002, 40, parallel=False)
     api = json.loads(res.to_json())

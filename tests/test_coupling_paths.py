@@ -40,7 +40,7 @@ def cyclic12():
 
 @pytest.fixture(scope="module")
 def fan14():
-    m = load_model(MODELS / "fan14.toml")
+    m = load_model(MODELS / "fan14_incompressible.toml")
     return m, Rotor.from_model(m), make_source(m)
 
 

@@ -120,7 +120,7 @@ def test_coupled_pk_and_state_space_agree(case):
     # (|Δ| − offset)/|ζ|): fan 7 blades < 0, compressor table 0.025 / 0.043, beam 6 blades
     # 0.054 / 0.014, cyclic 0.016 / 0.019, at |ζ| up to 0.03-0.053.
     if case == "section1_builtin":
-        m = _blades(load_model(MODELS / "fan14.toml"), 7)  # 7 blades: the test's run time
+        m = _blades(load_model(MODELS / "fan14_incompressible.toml"), 7)  # 7 blades: the test's run time
         r = Rotor.from_model(m).with_coupling(DiskCoupling.springs(7, [0.04], loss_factor=0.0))
     elif case == "section2_table":
         m = load_model(MODELS / "compressor24_table.toml")  # alternate mistuning: coupled + mistuned

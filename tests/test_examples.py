@@ -19,7 +19,7 @@ FIGURES = {
     "flutter_boundary_table": ["flutter_boundary.png", "compressor24_table_pk_vg_vf.png"],
     "controller_interconnect": ["damping_vs_gain.png", "gust_pulse_response.png"],
     "casing_rub_map": ["rub_map.png", "run/casing_rub_summary.json"],
-    "mistuning_robustness": ["robustness.png", "fan14_mistune_pattern.png", "fan14_mc_margin.png"],
+    "mistuning_robustness": ["robustness.png", "fan14_incompressible_mistune_pattern.png", "fan14_incompressible_mc_margin.png"],
     "fmu_fmpy": ["fmu_step_response.png", "hp1_section.fmu"],
     "campbell_beam": ["fan_blade_beam_campbell.png", "campbell.json"],
 }
@@ -55,7 +55,7 @@ def test_example_runs_and_writes_its_figures(path, tmp_path):
         import cascade_sim as cs
 
         z0 = float(re.search(r"open loop least damping ratio (\S+);", out).group(1))
-        pk = cs.flutter(ROOT / "models" / "fan14.toml", method="pk").analysis.margin
+        pk = cs.flutter(ROOT / "models" / "fan14_incompressible.toml", method="pk").analysis.margin
         assert z0 < 0 and abs(z0 - pk) < 3e-4
     if path.stem == "flutter_boundary_table":
         # the table was sampled from the flat-plate theory: the boundaries agree to 1 %

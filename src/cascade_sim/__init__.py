@@ -3,7 +3,7 @@
 The Python API, one namespace as the command line is one command::
 
     import cascade_sim as cs
-    res = cs.flutter("models/fan14.toml", method="pk", sweep_velocity="20:300:5")
+    res = cs.flutter("models/fan14_incompressible.toml", method="pk", sweep_velocity="20:300:5")
     res.flutter_velocity, res.to_json(), res.plot("out")
 
 Every name of :data:`__all__` is loaded on first use (``import cascade_sim`` stays light for
