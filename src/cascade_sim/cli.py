@@ -330,7 +330,21 @@ def _remove_partials(args: argparse.Namespace, since: float) -> None:
             pass
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings as one line of the command, ``cascade-sim: warning: ...`` (no source location)."""
+    print(f"cascade-sim: warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """The ``cascade-sim`` command; returns its exit status (0, 2 bad input, 130 interrupted)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _main(argv)
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
     import time
 
     args = build_parser().parse_args(argv)

@@ -310,6 +310,7 @@ def fit_rotor_aero(rotor: Rotor, source: AeroSource, method: str = "roger-opt", 
     rf = RotorFit(motion=motion, gust=gust, dofs=rotor.dofs, n_blades=rotor.n_blades,
                   motion_grid=mgrid, gust_grid=ggrid, steady_vs_trend=trend, noise=noise)
     _check_conditioning(rf)
+    _check_accuracy(rf)
     return rf
 
 
@@ -317,6 +318,18 @@ def _lag_amplitude(f: rfa.RationalFit) -> tuple[float, float]:
     """(largest lag amplitude |D| of the influence fit, largest |Q| of the data)."""
     inf = RotorFit._inf(f)
     return (float(np.max(np.abs(inf.D))) if inf.n_states else 0.0), float(np.max(np.abs(f.data)))
+
+
+def _check_accuracy(rf: RotorFit, limit: float = 0.25) -> None:
+    """Warn when a fit misses its data by more than ``limit`` of the largest coefficient
+    (max over k, normalised by max |k²A|): such a model does not represent the aerodynamics
+    (e.g. the square-root jumps of a supersonic cascade's coefficients at acoustic cut-offs)."""
+    for part, f in (("motion", rf.motion), ("gust", rf.gust)):
+        if f.max_norm > limit:
+            warnings.warn(f"the {part} fit misses its data by up to {f.max_norm:.0%} of the largest coefficient "
+                          f"(rms {f.rms_norm:.1%}): the state-space model (time simulation, FMU) does not "
+                          "represent these aerodynamics. Try: more lags (--lags), method 'minimum-state', "
+                          "or a narrower k range (--k-max)", FitWarning, stacklevel=3)
 
 
 def _check_conditioning(rf: RotorFit, limit: float = 1e3) -> None:
