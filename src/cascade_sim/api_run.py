@@ -7,6 +7,8 @@ simulation of a scenario, the FMU export and the Campbell diagram.
 
 from __future__ import annotations
 
+import math
+
 from pathlib import Path
 from typing import Sequence
 
@@ -184,7 +186,9 @@ def simulate(scenario, verbose: bool = False, states: bool = False) -> Result:
         keys = [k for k in rows[0] if k != "blade"]
         say("  blade " + " ".join(f"{k:>16s}" for k in keys))
         for r in rows:
-            say(f"  {r['blade']:5d} " + " ".join(f"{r[k]:16.5g}" for k in keys))
+            # a growth rate needs 3 peaks in the record's second half: "—" where there are fewer
+            say(f"  {r['blade']:5d} " + " ".join(f"{r[k]:16.5g}" if math.isfinite(r[k]) else f"{'—':>16s}"
+                                                 for k in keys))
         onsets = sum(1 for e in res.events if e.get("kind") == "contact onset")
         if onsets:
             say(f"  contact events: {onsets} onsets, {len(res.events) - onsets} releases/other")
