@@ -344,9 +344,9 @@ class Rotor:
             dm, dk = self.coupling.blocks(hysteretic=False)
             m = self.mass_blocks()[0][None] + dm
             k = self.stiffness_blocks(hysteretic=False)[0][None] + dk
-            lam = np.concatenate([np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(mm), kk)
-                                                     @ np.linalg.inv(np.linalg.cholesky(mm)).conj().T)
-                                  for mm, kk in zip(m, k)])
+            # per nodal diameter, batched: L⁻¹ K L⁻ᴴ with M = L Lᴴ (Hermitian, the same eigenvalues)
+            li = np.linalg.inv(np.linalg.cholesky(m))
+            lam = np.linalg.eigvalsh(li @ k @ np.conj(np.swapaxes(li, 1, 2))).ravel()
         else:
             import scipy.linalg as sla
 
