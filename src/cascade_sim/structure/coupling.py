@@ -172,8 +172,7 @@ class DiskCoupling:
         Real (the imaginary part of the loss factor aside): the mirror condition makes the
         DFT of every block real.
         """
-        m, k = self.blocks(hysteretic)
-        mb, kb = aero_matrix_blade(m).real, aero_matrix_blade(self.stiffness).real
+        mb, kb = aero_matrix_blade(self.mass).real, aero_matrix_blade(self.stiffness).real
         if hysteretic and self.loss_factor:
             kb = kb * (1.0 + 1j * self.loss_factor)
         return mb, kb
