@@ -288,14 +288,10 @@ def model_from_dict(data: dict, file: str = "<dict>", base_dir: Path | None = No
     flow = Flow(density=_positive(flow_t["density"], "flow.density", file),
                 velocity=_positive(flow_t["velocity"], "flow.velocity", file))
     if spanwise:
-        from .config_blade import parse_modal_blade, parse_mode_mistuning
+        from .config_blade import parse_coupling, parse_modal_blade, parse_mode_mistuning, parse_speed
 
         blade = Blade(**parse_modal_blade(blade_t, data, file, base_dir))
         eps, dlt = _mistuning(mist, n, file)
-        from .config_blade import parse_speed
-
-        from .config_blade import parse_coupling
-
         return Model(name=name, file=file, blades=n, blade=blade, mass_mistuning=eps, stiffness_mistuning=dlt,
                      flow=flow, aero=_aero(aero_t, file, base_dir),
                      mode_mistuning=parse_mode_mistuning(mist, n, file), speed=parse_speed(data, file),
