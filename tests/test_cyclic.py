@@ -136,6 +136,13 @@ def _expect(tmp_path, lines, *frags):
         assert f in msg, msg
 
 
+def _with_field(lines, i, col, value):
+    """``lines`` with field ``col`` of CSV row ``i`` set to ``value``."""
+    f = lines[i].split(",")
+    f[col] = value
+    return lines[:i] + [",".join(f)] + lines[i + 1:]
+
+
 def test_missing_nodal_diameter_or_mode_is_incomplete(tmp_path):
     _, lines = _rows(tmp_path)
     _expect(tmp_path, [ln for ln in lines if not ln.startswith("6,")], "nodal diameter 6", "completeness")
@@ -146,17 +153,13 @@ def test_missing_nodal_diameter_or_mode_is_incomplete(tmp_path):
 def test_sine_part_at_zero_and_half_nodal_diameter_refused(tmp_path):
     _, lines = _rows(tmp_path)
     i = next(j for j, ln in enumerate(lines) if ln.startswith("0,1,"))
-    f = lines[i].split(",")
-    f[5] = "0.3"
-    _expect(tmp_path, lines[:i] + [",".join(f)] + lines[i + 1:], "nodal diameter 0", "sin = 0")
+    _expect(tmp_path, _with_field(lines, i, 5, "0.3"), "nodal diameter 0", "sin = 0")
 
 
 def test_inconsistent_frequency_and_dependent_modes_refused(tmp_path):
     _, lines = _rows(tmp_path)
     i = next(j for j, ln in enumerate(lines) if ln.startswith("2,1,"))
-    f = lines[i].split(",")
-    f[2] = "150.0"
-    _expect(tmp_path, lines[:i] + [",".join(f)] + lines[i + 1:], "frequency", "one value per mode")
+    _expect(tmp_path, _with_field(lines, i, 2, "150.0"), "frequency", "one value per mode")
     # nodal diameter 4: mode 2's blade part a copy of mode 1's → linearly dependent
     rows4 = {(ln.split(",")[1], ln.split(",")[3]): ln.split(",") for ln in lines if ln.startswith("4,")}
     out = []
@@ -173,12 +176,8 @@ def test_bad_columns_and_values(tmp_path):
     _, lines = _rows(tmp_path)
     head = [j for j, ln in enumerate(lines) if ln.startswith("nodal_diameter")][0]
     _expect(tmp_path, [ln if j != head else ln.replace("cos", "real") for j, ln in enumerate(lines)], "missing column")
-    f = lines[head + 1].split(",")
-    f[0] = "7"  # > N/2
-    _expect(tmp_path, lines[:head + 1] + [",".join(f)] + lines[head + 2:], "nodal_diameter", "0..6")
-    f = lines[head + 1].split(",")
-    f[2] = "-3"
-    _expect(tmp_path, lines[:head + 1] + [",".join(f)] + lines[head + 2:], "> 0")
+    _expect(tmp_path, _with_field(lines, head + 1, 0, "7"), "nodal_diameter", "0..6")  # > N/2
+    _expect(tmp_path, _with_field(lines, head + 1, 2, "-3"), "> 0")
 
 
 def test_model_file_errors_name_the_model_key(tmp_path):
