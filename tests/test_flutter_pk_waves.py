@@ -96,6 +96,10 @@ def test_pk_per_wave_equals_blade_coordinates(fan6, coupled):
     blade = fl.pk(r.with_mistuning(mass=np.full(6, 1e-10)), src)
     assert waves.info["travelling_waves"] and not blade.info["travelling_waves"]
     assert _one_to_one(waves.s, blade.s) < 1e-8
+    # and, independent of both p-k paths, each root solves the frozen problem written with the
+    # Rotor's full N·d matrices (coupling mass and ΔK(1+jg_c) included); bounds as above
+    ev, vr = _frozen_residuals(r, src, waves)
+    assert ev.max() < 1e-9 and vr.max() < 1e-6
 
 
 def test_pk_beam_fan_sweep_and_warm_starts(fan6):
