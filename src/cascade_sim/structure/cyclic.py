@@ -254,16 +254,19 @@ def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
     om2 = (modes.omega / blade.omega_ref) ** 2
     m_eff = np.conj(np.swapaxes(inv, 1, 2)) @ inv
     k_eff = np.conj(np.swapaxes(inv, 1, 2)) @ (om2[:, :, None] * inv)
-    full_m = np.empty((N, P, P), complex)
-    full_k = np.empty((N, P, P), complex)
-    for n in range(N):
-        src, conj = (n, False) if n <= N // 2 else (N - n, True)
-        dm = m_eff[src] - blade.mass
-        dk = k_eff[src] - blade.stiffness
-        dm, dk = 0.5 * (dm + dm.conj().T), 0.5 * (dk + dk.conj().T)
-        if 2 * src in (0, N):
-            dm, dk = dm.real.astype(complex), dk.real.astype(complex)
-        full_m[n], full_k[n] = (dm.conj(), dk.conj()) if conj else (dm, dk)
+    # every nodal diameter n = 0..N-1 from ND min(n, N-n); the backward half conjugated
+    n = np.arange(N)
+    src = np.minimum(n, N - n)
+    standing = (2 * src == 0) | (2 * src == N)  # n = 0, N/2: real blocks
+    backward = n > N // 2
+
+    def _blocks(eff: NDArray, nominal: NDArray) -> NDArray:
+        d = eff[src] - nominal[None]
+        d = 0.5 * (d + np.conj(np.swapaxes(d, 1, 2)))
+        d = np.where(standing[:, None, None], d.real, d)
+        return np.where(backward[:, None, None], np.conj(d), d).astype(complex)
+
+    full_m, full_k = _blocks(m_eff, blade.mass), _blocks(k_eff, blade.stiffness)
     if np.abs(full_m).max() <= MASS_ROUNDING * np.abs(blade.mass).max():
         # the modes' blade parts are M̂_b-orthonormal to rounding: the coupling has no mass, and
         # an exact zero keeps the block-diagonal mass of the fast paths (pk, mistuning kernel)
