@@ -78,10 +78,8 @@ class _PkProblem:
         if self.waves:  # per travelling wave: the blade's blocks plus the coupling's at β_n
             dm, dk = r0.coupling_blocks(hysteretic=True)
             dk0 = r0.coupling_blocks(hysteretic=False)[1]
-            self.mw = r0.mass_blocks()[0][None] + dm
-            self.minv = np.linalg.inv(self.mw)  # (N, d, d)
-            self.kw = r0.stiffness_blocks(hysteretic=True)[0][None] + dk
-            self.minvk = self.minv @ self.kw
+            self.minv = np.linalg.inv(r0.mass_blocks()[0][None] + dm)  # (N, d, d)
+            self.minvk = self.minv @ (r0.stiffness_blocks(hysteretic=True)[0][None] + dk)
             self.minvk0 = self.minv @ (r0.stiffness_blocks(hysteretic=False)[0][None] + dk0)
         else:
             self.minv = np.linalg.inv(r0.mass_blocks())  # (N, d, d) block inverse per blade
