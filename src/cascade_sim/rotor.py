@@ -81,7 +81,7 @@ class Rotor:
         if c is not None and (c.n_blades, c.n_dof) != (self.n_blades, self.blade.n_dof):
             raise ModelError(f"the structural coupling is for {c.n_blades} blades of {c.n_dof} coordinates, the "
                              f"rotor has {self.n_blades} blades of {self.blade.n_dof} (a coupled rotor cannot "
-                             "change its blade count)", key="coupling")
+                             "change its blade count; give a coupling of this rotor's size)", key="coupling")
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -159,10 +159,8 @@ class Rotor:
         return dataclasses.replace(self, rotor_speed=float(rpm))
 
     def with_coupling(self, coupling: DiskCoupling | None) -> "Rotor":
-        """A copy with another tuned structural coupling (None: uncoupled blades)."""
-        if coupling is not None and (coupling.n_blades, coupling.n_dof) != (self.n_blades, self.n_dof):
-            raise ModelError(f"the coupling is for {coupling.n_blades} blades of {coupling.n_dof} coordinates, "
-                             f"the rotor has {self.n_blades} blades of {self.n_dof}", key="coupling")
+        """A copy with another tuned structural coupling (None: uncoupled blades); a coupling of
+        another blade or coordinate count: ModelError (``__post_init__``)."""
         return dataclasses.replace(self, coupling=coupling)
 
     def with_flow(self, velocity: float | None = None, density: float | None = None) -> "Rotor":
