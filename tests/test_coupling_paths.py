@@ -191,3 +191,33 @@ def test_mistuning_design_and_scatter_of_a_coupled_rotor(fan14):
     assert opt.margin_pk > fl.pk(r, src).margin + 0.01
     mc = mt.montecarlo(r, src, 0.002, 64, base_mass=opt.mass, seed=1, max_seconds=None)
     assert mc.margin.shape == (64,) and np.mean(mc.margin) < opt.margin
+
+
+@pytest.mark.parametrize("g_c", [0.0, 0.01, 0.03])
+def test_vg_neutral_point_with_the_blades_and_the_couplings_own_loss_factors(fan14, g_c):
+    # Blade g = 0.01 and springs of another loss factor g_c: V-g's neutral point is the actual
+    # hysteretic stiffness's real z (each loss factor where it acts), p-k's ζ = 0 is the same
+    # equation: 1e-6 as above.  The old rule (the smallest g on the whole stiffness) put the
+    # g_c = 0 case at 72 m/s against p-k's 186 m/s (review rv2).
+    m, r, src = fan14
+    r = dataclasses.replace(r, blade=dataclasses.replace(r.blade, damping=np.array([0.01])))
+    r = r.with_coupling(DiskCoupling.springs(14, [0.04], loss_factor=g_c))
+    U = np.linspace(40.0, 400.0, 10)
+    sw = fl.sweep(r, src, U, "pk")
+    assert sw.flutter_velocity is not None
+    vg = fl.vg(r, src, np.geomspace(0.3, 5.0, 160))
+    assert vg.flutter_velocity == pytest.approx(sw.flutter_velocity, rel=1e-6)
+
+
+def test_vg_neutral_point_with_a_loss_factor_per_coordinate():
+    # Uncoupled bending-torsion blades, g_h = 0.03, g_α = 0.005: the neutral point weighs each
+    # loss factor by the branch's strain energy (the same equation as p-k at ζ = 0: 1e-6).
+    m = load_model(MODELS / "compressor24.toml")
+    src = make_source(m)
+    r = Rotor.from_model(m)
+    r = dataclasses.replace(r, blade=dataclasses.replace(r.blade, damping=np.array([0.03, 0.005])))
+    U = np.linspace(0.5, 2.0, 12) * r.velocity
+    sw = fl.sweep(r, src, U, "pk")
+    assert sw.flutter_velocity is not None
+    vg = fl.vg(r, src, np.geomspace(0.05, 3.0, 200))
+    assert vg.flutter_velocity == pytest.approx(sw.flutter_velocity, rel=1e-6)

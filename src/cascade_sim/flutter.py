@@ -453,8 +453,12 @@ def vg(rotor: Rotor, source: AeroSource, k: ArrayLike) -> VgResult:
     At each k solve (M̂ + [A(k)]/μ) q̄ = z K̂₀ q̄ with K̂₀ the stiffness without
     damping; Ω = Re(z)^(-1/2), g = Im(z)/Re(z) (the damping needed for neutral
     motion), U = Ω ω_R b/k.  Branches are tracked along k by eigenvector
-    correlation; the neutral point (g = structural damping, taken as the smallest
-    g of the blade DOFs and of a structural coupling's g_c) is refined by root finding in k.
+    correlation.  The neutral point is where the same problem with the actual hysteretic
+    stiffness K̂ (each coordinate's g, a structural coupling's own g_c) has a real z:
+    (M̂ + [A(k)]/μ) q̄ = z K̂ q̄, Im z = 0 — for one loss factor g on the whole stiffness
+    that is the classical g(k) = g crossing; with several it weighs each by the branch's
+    own strain energy.  It is found on the branches of that problem and refined by root
+    finding in k.
     """
     k = np.sort(np.asarray(k, dtype=float))[::-1]  # descending k = ascending velocity
     if k.size < 2 or np.any(k <= 0):
@@ -464,38 +468,44 @@ def vg(rotor: Rotor, source: AeroSource, k: ArrayLike) -> VgResult:
     mu = rotor.mass_ratio
     b, wr = rotor.semi_chord, rotor.omega_ref
     A = aero_matrix_blade(travelling_wave_aero(rotor, source, k))  # (n_k, n, n)
-    lam, x = np.linalg.eig(np.linalg.solve(K0[None], M[None] + A / mu))
+    K = rotor.stiffness_matrix(hysteretic=True).astype(complex)
     n = M.shape[0]
-    order = np.empty((k.size, n), dtype=int)
-    order[0] = np.argsort(-lam[0].real)  # highest Re z = lowest frequency first
-    for i in range(1, k.size):
-        corr = _mac(x[i - 1][:, order[i - 1]], x[i])
-        _, cols = linear_sum_assignment(-corr)
-        order[i] = cols
-    z = np.take_along_axis(lam, order, axis=1)
-    vecs = np.take_along_axis(x, order[:, None, :], axis=2)
+
+    def branches(stiff: NDArray) -> tuple[NDArray, NDArray]:
+        """z and vectors of (M̂ + A/μ) q̄ = z·stiff·q̄ at every k, tracked along k."""
+        lam, x = np.linalg.eig(np.linalg.solve(stiff[None], M[None] + A / mu))
+        order = np.empty((k.size, n), dtype=int)
+        order[0] = np.argsort(-lam[0].real)  # highest Re z = lowest frequency first
+        for i in range(1, k.size):
+            _, order[i] = linear_sum_assignment(-_mac(x[i - 1][:, order[i - 1]], x[i]))
+        return np.take_along_axis(lam, order, axis=1), np.take_along_axis(x, order[:, None, :], axis=2)
+
+    z, _ = branches(K0)
     with np.errstate(invalid="ignore", divide="ignore"):
         Om = np.where(z.real > 0, 1.0 / np.sqrt(np.abs(z.real)), np.nan)
         g = z.imag / z.real
     U = Om * wr * b / k[:, None]
-    # the k method's neutral point assumes one loss factor on the whole stiffness: with a
-    # structural coupling of another g_c the smallest of them is used (conservative)
+    # the line drawn on the V-g plot: the smallest loss factor (the neutral points below use
+    # the actual stiffness, every coordinate's and the coupling's own g)
     gs = float(min(np.min(rotor.damping), rotor.coupling.loss_factor if rotor.is_coupled else np.inf))
     res = VgResult(k=k, velocity=U, Omega=Om, g=g, omega_ref=wr, structural_damping=gs)
+    za, vecs = branches(K)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ga = za.imag / za.real  # the damping still needed beyond the structure's own
 
     def branch(kk: float, ref: NDArray) -> tuple[complex, NDArray]:
         Ak = aero_matrix_blade(travelling_wave_aero(rotor, source, kk)[0])
-        lz, xz = np.linalg.eig(np.linalg.solve(K0, M + Ak / mu))
+        lz, xz = np.linalg.eig(np.linalg.solve(K, M + Ak / mu))
         j = int(np.argmax(_mac(ref[:, None], xz)[0]))
         return lz[j], xz[:, j]
 
     best = None
     poles = 0
     for m in range(n):
-        d = g[:, m] - gs
+        d = ga[:, m]
         # a neutral point needs a real frequency on both sides; where Re z changes sign, g = Im z/Re z
         # jumps through infinity: a pole of g, not a root
-        real = np.isfinite(Om[:, m])
+        real = za[:, m].real > 0
         cross = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0) & real[:-1] & real[1:])
         poles += int(np.count_nonzero((d[:-1] < 0) & (d[1:] >= 0) & ~(real[:-1] & real[1:])))
         for i in cross:
@@ -503,14 +513,14 @@ def vg(rotor: Rotor, source: AeroSource, k: ArrayLike) -> VgResult:
 
             def f(kk: float) -> float:
                 zz, _ = branch(kk, ref)
-                return zz.imag / zz.real - gs
+                return zz.imag / zz.real
 
             try:
                 kf = optimize.brentq(f, k[i + 1], k[i], xtol=1e-14, rtol=1e-13)
             except ValueError:
                 continue
             zz, _ = branch(kf, ref)
-            if not (zz.real > 0 and abs(zz.imag / zz.real - gs) <= 1e-8 * max(1.0, abs(gs))):
+            if not (zz.real > 0 and abs(zz.imag / zz.real) <= 1e-8):
                 poles += 1  # the bracket held a jump of g (branch switch or pole), not a neutral point
                 continue
             om = 1.0 / np.sqrt(zz.real)
@@ -520,10 +530,10 @@ def vg(rotor: Rotor, source: AeroSource, k: ArrayLike) -> VgResult:
     if best is not None:
         res.flutter_velocity, res.flutter_frequency_hz, res.flutter_k = (float(v) for v in best)
     else:
-        res.flutter_reason = (f"no branch reaches g = {gs:g} with a real frequency for k in "
+        res.flutter_reason = (f"no branch reaches the structure's own damping with a real frequency for k in "
                               f"[{k.min():.4g}, {k.max():.4g}]" +
-                              (f" ({poles} sign change(s) of g - g_s through Re z = 0, a pole, not a neutral "
-                               "point)" if poles else ""))
+                              (f" ({poles} sign change(s) of the damping still needed through Re z = 0, "
+                               "a pole, not a neutral point)" if poles else ""))
     return res
 
 
