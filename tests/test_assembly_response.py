@@ -258,7 +258,7 @@ def test_response_api_montecarlo_in_whiteheads_setting(fan):
     rot = _ring(fan, [2e-3]).with_mistuning(mass=x)
     src = Reactive(c=0.5, b=-0.01)
     res = response_analysis(rot, src, 2, samples=40, rms=0.02, kind="mass", seed=2)
-    d = res.to_json()
+    d = res.data
     assert d["whitehead_theorem_applies"]
     mc = d["montecarlo"]
     assert mc["max"] <= d["whitehead_bound"] * (1 + 1e-9) and mc["exceeds_bound"] == 0 and mc["max"] > 1.05

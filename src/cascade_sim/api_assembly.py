@@ -69,7 +69,7 @@ def modes(model, aero: str = "fixed-k", rpm: float | None = None, engine_orders:
         rpm = float(np.max(model.speed["rpm"]))
     res = modes_analysis(rotor, source, model.name, aero=None if aero == "none" else aero, rpm=rpm,
                          engine_orders=None if engine_orders is None else [int(e) for e in engine_orders])
-    d = res.to_json()
+    d = res.data
     say(f"{model.name}: {d['n_blades']} blades × {d['n_coordinates']} coordinates {d['coordinates']}, "
         f"{'coupled' if d['coupled'] else 'uncoupled'}")
     F = np.asarray(d["tuned"]["frequency_hz"])
@@ -164,7 +164,7 @@ def response(model, engine_order: int, sweep_hz: Sequence[float] | None = None, 
                               f"{k_hi * rotor.omega_ref / rotor.k_ref / (2 * np.pi):.4g} Hz)")
     res = response_analysis(rotor, source, int(engine_order), om, model.name, dof=dof, samples=int(samples),
                             rms=rms, kind=kind, seed=seed, worst_case=worst_case)
-    d = res.to_json()
+    d = res.data
     say(f"{model.name}: engine order {engine_order}, {len(d['omega'])} frequencies "
         f"{d['frequency_hz'][0]:.3f}..{d['frequency_hz'][-1]:.3f} Hz, response of {d['dof']}")
     say(f"tuned peak {d['tuned_peak']:.6g} at {d['tuned_peak_frequency_hz']:.4f} Hz; mistuned peak "

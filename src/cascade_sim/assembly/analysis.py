@@ -1,16 +1,18 @@
-"""Result objects of the ``modes`` and ``response`` commands (a Python API: the CLI only
-parses, prints and writes).  ``.to_json()`` is the dict the CLI writes (strict JSON: a
-value that does not exist is null, with a note), ``.plot(dir)`` writes the figures."""
+"""The ``modes`` and ``response`` analyses (a Python API: the CLI only parses, prints and
+writes).  Each returns a :class:`cascade_sim.api.Result`: ``.data`` the dict the command
+writes (``.to_json()``: strict JSON, a value that does not exist is null, with a note),
+``.plot(dir)`` the figures."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..aero.source import AeroSource
+from ..api import Result
 from ..errors import AnalysisError
 from ..mistuning.forced import ForcedKernel, whitehead_bound
 from ..mistuning.patterns import random_pattern
@@ -46,25 +48,15 @@ def scattered(rotor: Rotor, rms: float | None, seed: int = 0, kind: str = "stiff
     return rotor.with_mistuning(stiffness=rotor.stiffness_mistuning + x)
 
 
-@dataclass
-class ModesResult:
-    """Tuned modes per nodal diameter, mistuned assembly modes, aerodynamic damping and
-    the interference diagram of one rotor (:func:`modes_analysis`)."""
-
-    name: str
-    data: dict = field(default_factory=dict)
-
-    def to_json(self) -> dict:
-        return self.data
-
-    def plot(self, folder: str | Path) -> list[Path]:
-        folder = Path(folder)
-        out = [plots.nd_diagram(self.data, folder / f"{self.name}_nd_diagram.png", f"{self.name}: frequency vs ND")]
-        if self.data.get("interference"):
-            out.append(plots.zzenf_diagram(self.data, folder / f"{self.name}_zzenf.png", f"{self.name}: ZZENF diagram"))
-        if self.data.get("mistuned"):
-            out.append(plots.localisation_plot(self.data, folder / f"{self.name}_localisation.png"))
-        return out
+def _modes_figures(name: str, data: dict, folder: Path) -> list[Path]:
+    """The ``modes`` figures of ``data`` in ``folder``: ND diagram, ZZENF (with ``rpm``) and
+    localisation (a mistuned rotor)."""
+    out = [plots.nd_diagram(data, folder / f"{name}_nd_diagram.png", f"{name}: frequency vs ND")]
+    if data.get("interference"):
+        out.append(plots.zzenf_diagram(data, folder / f"{name}_zzenf.png", f"{name}: ZZENF diagram"))
+    if data.get("mistuned"):
+        out.append(plots.localisation_plot(data, folder / f"{name}_localisation.png"))
+    return out
 
 
 def interference(tuned_hz: np.ndarray, n_blades: int, rpm: float, engine_orders: list[int]) -> dict:
@@ -100,7 +92,7 @@ def interference(tuned_hz: np.ndarray, n_blades: int, rpm: float, engine_orders:
 
 def modes_analysis(rotor: Rotor, source: AeroSource | None = None, name: str = "rotor",
                    aero: str | None = "fixed-k", rpm: float | None = None,
-                   engine_orders: list[int] | None = None, n_shapes: int = 6) -> ModesResult:
+                   engine_orders: list[int] | None = None, n_shapes: int = 6) -> Result:
     """Frequencies per nodal diameter (tuned, eq.1 of :mod:`.tuned`), the mistuned assembly's
     modes with localisation (:mod:`.mistuned`; the rotor's own mistuning), aerodynamic
     damping per ND (``aero`` "fixed-k" or "pk", None: none) and, with ``rpm``, the ZZENF
@@ -128,7 +120,7 @@ def modes_analysis(rotor: Rotor, source: AeroSource | None = None, name: str = "
     if rpm is not None:
         eos = list(range(0, 2 * N + 1)) if engine_orders is None else list(engine_orders)
         d["interference"] = interference(tm.frequency_hz, N, rpm, eos)
-    return ModesResult(name=name, data=d)
+    return Result("modes", d, plotter=partial(_modes_figures, name, d))
 
 
 def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool, str]:
@@ -159,24 +151,14 @@ def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool
     return True, "one coordinate per blade, conservative coupling, uniform damping, engine-order forcing"
 
 
-@dataclass
-class ResponseResult:
-    """Engine-order forced response sweep of a rotor (:func:`response_analysis`)."""
-
-    name: str
-    data: dict = field(default_factory=dict)
-
-    def to_json(self) -> dict:
-        return self.data
-
-    def plot(self, folder: str | Path) -> list[Path]:
-        folder = Path(folder)
-        return [plots.response_plot(self.data, folder / f"{self.name}_response_eo{self.data['engine_order']}.png")]
+def _response_figures(name: str, data: dict, folder: Path) -> list[Path]:
+    """The ``response`` figure of ``data`` in ``folder``."""
+    return [plots.response_plot(data, folder / f"{name}_response_eo{data['engine_order']}.png")]
 
 
 def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega: ArrayLike | None = None,
                       name: str = "rotor", dof: str | None = None, samples: int = 0, rms: float = 0.01,
-                      kind: str = "stiffness", seed: int = 0, worst_case: float | None = None) -> ResponseResult:
+                      kind: str = "stiffness", seed: int = 0, worst_case: float | None = None) -> Result:
     """Forced response of ``rotor`` (its own mistuning, coupling) to engine order ``engine_order``
     over ``omega`` (Ω = ω/ω_R; default a band about the tuned resonances), the tuned
     response, amplification, Whitehead's bound and, with ``samples`` > 0, Monte Carlo
@@ -230,7 +212,7 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
         d["worst_case"] = {"rms": wc.rms, "kind": wc.kind, "amplification": wc.amplification,
                            "pattern": wc.pattern.tolist(), "peak_frequency_hz": wc.Omega * hz,
                            "fraction_of_bound": wc.amplification / wc.bound}
-    return ResponseResult(name=name, data=d)
+    return Result("response", d, plotter=partial(_response_figures, name, d))
 
 
 def _spread(rotor: Rotor) -> float:
