@@ -10,6 +10,7 @@ built-in flat-plate cascade (fan14) and the user's table (compressor24_table).
 from __future__ import annotations
 
 import json
+from functools import partial
 
 import numpy as np
 import pytest
@@ -19,28 +20,18 @@ from hypothesis import strategies as st
 from cascade_sim import assembly as asm
 from cascade_sim import mistuning as mt
 from cascade_sim.aero import make_source
-from cascade_sim.aero.source import AeroSource, as_beta, as_k
 from cascade_sim.cli import main
 from cascade_sim.config import load_model
 from cascade_sim.rotor import Rotor
 from cascade_sim.structure.coupling import DiskCoupling
 
 from conftest import MODELS
+from test_mistuning import Reactive as _MistuningReactive  # tests/ is on sys.path
 
 
-class Reactive(AeroSource):
-    """Torsion-only ℓ_αα(β) = a0 + c cos β + j b (b < 0 damps), gust ℓ_αw = 1 (test_mistuning's)."""
-
-    def __init__(self, c: float = 0.0, b: float = -0.003, a0: float = 2.7):
-        self.c, self.b, self.a0 = c, b, a0
-
-    def k2l(self, beta, k):
-        beta, k = as_beta(beta), as_k(k)
-        ell = self.a0 + self.c * np.cos(beta) + 1j * self.b
-        q = np.zeros((beta.size, k.size, 2, 3), dtype=complex)
-        q[:, :, 1, 1] = ell[:, None] * k[None] ** 2
-        q[:, :, 1, 2] = k[None] ** 2
-        return q
+# test_mistuning's operator ℓ_αα(β) = a0 + c cos β + j b, gust ℓ_αw = 1, here with no
+# aerodynamic coupling (c = 0) unless asked.
+Reactive = partial(_MistuningReactive, c=0.0)
 
 
 @pytest.fixture(scope="module")
