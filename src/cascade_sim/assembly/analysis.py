@@ -146,6 +146,8 @@ def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool
         return False, "stiffness mistuning of a structurally damped blade (damping not uniform over blades)"
     motion, _ = rotor.aero_k2l(source, rotor.k_ref)
     im = motion[0, :, 0, 0].imag
+    # 1e-9 of |A|: a β-independent Im A (an operator built so) is equal to rounding (measured
+    # 0 for test_mistuning's Reactive); the flat-plate cascade's differs by ~0.75 of |A| (fan14).
     if np.ptp(im) > 1e-9 * max(1e-300, np.abs(motion[0, :, 0, 0]).max()):
         return False, "aerodynamic damping differs between travelling waves (Im A(β) not uniform at k_R)"
     return True, "one coordinate per blade, conservative coupling, uniform damping, engine-order forcing"
