@@ -119,13 +119,11 @@ class TunedModes:
         for f in fam:
             if not 0 <= f < self.n_dof:
                 raise AnalysisError(f"family {f}: the blade has families 0..{self.n_dof - 1}")
-        cols, waves, fams = [], [], []
-        for p in fam:
-            for n in range(self.n_blades):
-                cols.append(self.assembly_mode(n, p))
-                waves.append(n)
-                fams.append(p)
-        return np.stack(cols, axis=1), np.array(waves), np.array(fams)
+        N, P = self.n_blades, self.n_dof
+        W = np.exp(1j * np.outer(np.arange(N), interblade_phases(N))) / np.sqrt(N)  # W[i, n]: wave n on blade i
+        # column (p, n), family-major: kron(W[:, n], ψ_np) as :meth:`assembly_mode`
+        Ph = np.einsum("in,ndp->idpn", W, self.shapes[:, :, fam]).reshape(N * P, len(fam) * N)
+        return Ph, np.tile(np.arange(N), len(fam)), np.repeat(np.array(fam, dtype=int), N)
 
 
 def nodal_diameter_modes(rotor: Rotor) -> TunedModes:
