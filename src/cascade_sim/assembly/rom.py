@@ -47,8 +47,8 @@ class ReducedModel:
     ----------
     basis : ndarray (N·P, m) complex   Φ.
     waves, families : ndarray (m,)     wave and family of each column.
-    mass, stiffness : ndarray (m, m)   M_r, K_r (complex Hermitian; K_r with (1+jg) when
-        built ``hysteretic``, see :func:`snm`).
+    mass, stiffness : ndarray (m, m)   M_r, K_r (complex Hermitian), eq.(1).
+    stiffness_damped : ndarray (m, m)  K_r with the loss factors (1+jg), for :meth:`response`.
     """
 
     basis: NDArray[np.complex128]
@@ -58,15 +58,18 @@ class ReducedModel:
     stiffness: NDArray[np.complex128]
     stiffness_damped: NDArray[np.complex128]
 
+    def _eigh(self, eigvals_only: bool):
+        """eq.(1) with K_r, M_r symmetrised (their anti-Hermitian parts are rounding)."""
+        return sla.eigh(0.5 * (self.stiffness + self.stiffness.conj().T), 0.5 * (self.mass + self.mass.conj().T),
+                        eigvals_only=eigvals_only)
+
     def frequencies(self) -> NDArray[np.float64]:
         """Ω of eq.(1), ascending (m,)."""
-        lam = sla.eigh(0.5 * (self.stiffness + self.stiffness.conj().T), 0.5 * (self.mass + self.mass.conj().T),
-                       eigvals_only=True)
-        return np.sqrt(np.clip(lam, 0.0, None))
+        return np.sqrt(np.clip(self._eigh(True), 0.0, None))
 
     def modes(self) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
         """(Ω (m,), the modes expanded to blade coordinates Φa (m, N·P))."""
-        lam, a = sla.eigh(0.5 * (self.stiffness + self.stiffness.conj().T), 0.5 * (self.mass + self.mass.conj().T))
+        lam, a = self._eigh(False)
         return np.sqrt(np.clip(lam, 0.0, None)), (self.basis @ a).T
 
     def response(self, kernel: ForcedKernel, Omega: ArrayLike) -> NDArray[np.complex128]:
