@@ -85,6 +85,7 @@ def test_tuned_assembly_eigenvalues_are_the_nd_families(fan, disk, which):
     assert np.allclose(np.sort(tm.omega.ravel()), full, rtol=1e-10)
     Ph, waves, fams = tm.basis()
     M, K = r.mass_matrix(), r.stiffness_matrix(hysteretic=False).real
+    # orthonormality to rounding (measured 3e-15 on M, 5e-13 on K whose entries reach Ω² ≈ 162)
     assert np.allclose(Ph.conj().T @ M @ Ph, np.eye(Ph.shape[1]), atol=1e-10)
     assert np.allclose(Ph.conj().T @ K @ Ph, np.diag(tm.omega[waves, fams] ** 2), atol=1e-9)
 
@@ -142,6 +143,9 @@ def test_localisation_grows_as_coupling_weakens_relative_to_mistuning(fan, n, se
         r = _ring(rotor, [ratio * rms * m])
         r = r.with_mistuning(mass=x) if kind == "mass" else r.with_mistuning(stiffness=x)
         locs.append(asm.mistuned_modes(r).localisation.mean())
+    # Margins measured over 300 random draws of this strategy: each step rises by ≥ 0.063
+    # (strictly monotone; 0.02 allows a dip), locs[0] − locs[2] ≥ 0.47, and the strong end is
+    # within 2/N + 0.033 (the degenerate pairs' mixing; asserted 2/N + 0.1).
     assert locs[0] > locs[2]
     assert locs[0] >= locs[1] - 0.02 and locs[1] >= locs[2] - 0.02  # monotone up to 2 % noise
     assert locs[2] <= 2.0 / n + 0.1
@@ -156,9 +160,10 @@ def test_beam_blade_localisation_and_energy_shares(disk):
     assert np.allclose(am.energy.sum(axis=1), 1.0, atol=1e-12) and am.energy.min() > -1e-12
     assert np.allclose(am.nd_content.sum(axis=1), 1.0, atol=1e-12)
     weak = rotor.with_coupling(DiskCoupling(rotor.coupling.stiffness / 100, rotor.coupling.mass))
+    # (measured: mean localisation 0.34 shipped, 0.997 weakened; 0.1 is a margin, not a bound)
     assert asm.mistuned_modes(weak).localisation.mean() > am.localisation.mean() + 0.1
     # a tuned assembly: every blade holds 1/N of a travelling/standing wave's energy up to
-    # the degenerate pairs' mixing; the mean localisation stays below 2/N
+    # the degenerate pairs' mixing; the mean localisation stays below 2/N (measured 0.078 < 0.083)
     assert asm.mistuned_modes(asm.tuned_copy(rotor)).localisation.mean() < 2.0 / 24 + 1e-9
 
 
