@@ -25,7 +25,7 @@ from cascade_sim.config import load_model
 from cascade_sim.rotor import Rotor
 from cascade_sim.structure.coupling import DiskCoupling
 
-from conftest import MODELS
+from conftest import MODELS, ROOT
 from test_mistuning import Reactive as _MistuningReactive  # tests/ is on sys.path
 
 
@@ -373,3 +373,20 @@ def test_coupled_forced_response_is_the_state_space_models_frequency_response():
     for o, ai in zip(Om, a):
         Y = sys(1j * o * rot.omega_ref)[np.ix_(rows, cols)] @ win
         assert np.max(np.abs(np.abs(Y) * rot.velocity - ai)) < tol * ai.max()
+
+
+def test_wakes_scenario_excites_the_crossing_its_comment_names():
+    # scenarios/bladed_disk24_wakes.toml claims: 8 struts at 3650 rpm are engine order 8 at
+    # 8·3650/60 = 486.7 Hz, on the 3F family at ND 8 of its model.  Reference: the tuned
+    # per-ND frequencies (3F at ND 8: 487.6 Hz); within 1 % (the scenario sits near, not at,
+    # the crossing; the 3F family spans 480–490 Hz, so ND 8 is the closest family member).
+    import cascade_sim as cs
+    from cascade_sim.assembly.analysis import interference
+
+    (w,) = cs.load_scenario(ROOT / "scenarios" / "bladed_disk24_wakes.toml").of_kind("wakes")
+    E, rpm = int(w.params["count"]), float(w.params["rotor_speed"])
+    tm = asm.nodal_diameter_modes(Rotor.from_model(load_model(MODELS / "bladed_disk24.toml")))
+    z = interference(tm.frequency_hz, 24, rpm, [E])
+    assert z["excited_nd"] == [8] and z["excitation_hz"][0] == pytest.approx(486.667, abs=1e-3)
+    assert [(c["nodal_diameter"], c["family"]) for c in z["crossings"]] == [(8, 3)]
+    assert tm.frequency_hz[8, 3] == pytest.approx(z["excitation_hz"][0], rel=1e-2)
