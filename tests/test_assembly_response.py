@@ -10,6 +10,7 @@ built-in flat-plate cascade (fan14) and the user's table (compressor24_table).
 from __future__ import annotations
 
 import json
+from functools import partial
 
 import numpy as np
 import pytest
@@ -19,28 +20,18 @@ from hypothesis import strategies as st
 from cascade_sim import assembly as asm
 from cascade_sim import mistuning as mt
 from cascade_sim.aero import make_source
-from cascade_sim.aero.source import AeroSource, as_beta, as_k
 from cascade_sim.cli import main
 from cascade_sim.config import load_model
 from cascade_sim.rotor import Rotor
 from cascade_sim.structure.coupling import DiskCoupling
 
-from conftest import MODELS
+from conftest import MODELS, ROOT
+from test_mistuning import Reactive as _MistuningReactive  # tests/ is on sys.path
 
 
-class Reactive(AeroSource):
-    """Torsion-only ℓ_αα(β) = a0 + c cos β + j b (b < 0 damps), gust ℓ_αw = 1 (test_mistuning's)."""
-
-    def __init__(self, c: float = 0.0, b: float = -0.003, a0: float = 2.7):
-        self.c, self.b, self.a0 = c, b, a0
-
-    def k2l(self, beta, k):
-        beta, k = as_beta(beta), as_k(k)
-        ell = self.a0 + self.c * np.cos(beta) + 1j * self.b
-        q = np.zeros((beta.size, k.size, 2, 3), dtype=complex)
-        q[:, :, 1, 1] = ell[:, None] * k[None] ** 2
-        q[:, :, 1, 2] = k[None] ** 2
-        return q
+# test_mistuning's operator ℓ_αα(β) = a0 + c cos β + j b, gust ℓ_αw = 1, here with no
+# aerodynamic coupling (c = 0) unless asked.
+Reactive = partial(_MistuningReactive, c=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -258,7 +249,7 @@ def test_response_api_montecarlo_in_whiteheads_setting(fan):
     rot = _ring(fan, [2e-3]).with_mistuning(mass=x)
     src = Reactive(c=0.5, b=-0.01)
     res = response_analysis(rot, src, 2, samples=40, rms=0.02, kind="mass", seed=2)
-    d = res.to_json()
+    d = res.data
     assert d["whitehead_theorem_applies"]
     mc = d["montecarlo"]
     assert mc["max"] <= d["whitehead_bound"] * (1 + 1e-9) and mc["exceeds_bound"] == 0 and mc["max"] > 1.05
@@ -382,3 +373,20 @@ def test_coupled_forced_response_is_the_state_space_models_frequency_response():
     for o, ai in zip(Om, a):
         Y = sys(1j * o * rot.omega_ref)[np.ix_(rows, cols)] @ win
         assert np.max(np.abs(np.abs(Y) * rot.velocity - ai)) < tol * ai.max()
+
+
+def test_wakes_scenario_excites_the_crossing_its_comment_names():
+    # scenarios/bladed_disk24_wakes.toml claims: 8 struts at 3650 rpm are engine order 8 at
+    # 8·3650/60 = 486.7 Hz, on the 3F family at ND 8 of its model.  Reference: the tuned
+    # per-ND frequencies (3F at ND 8: 487.6 Hz); within 1 % (the scenario sits near, not at,
+    # the crossing; the 3F family spans 480–490 Hz, so ND 8 is the closest family member).
+    import cascade_sim as cs
+    from cascade_sim.assembly.analysis import interference
+
+    (w,) = cs.load_scenario(ROOT / "scenarios" / "bladed_disk24_wakes.toml").of_kind("wakes")
+    E, rpm = int(w.params["count"]), float(w.params["rotor_speed"])
+    tm = asm.nodal_diameter_modes(Rotor.from_model(load_model(MODELS / "bladed_disk24.toml")))
+    z = interference(tm.frequency_hz, 24, rpm, [E])
+    assert z["excited_nd"] == [8] and z["excitation_hz"][0] == pytest.approx(486.667, abs=1e-3)
+    assert [(c["nodal_diameter"], c["family"]) for c in z["crossings"]] == [(8, 3)]
+    assert tm.frequency_hz[8, 3] == pytest.approx(z["excitation_hz"][0], rel=1e-2)
