@@ -240,21 +240,7 @@ def load_scenario(path: PathLike, **changes: Any):
     """
     from .scenario import load_scenario as _load
 
-    if not changes:
-        return _load(path)
-    from .config import parse_toml
-    from .scenario import scenario_from_dict
-
-    path = Path(path)
-    try:
-        text = path.read_bytes()
-    except OSError as exc:
-        raise ModelError(f"cannot read scenario file: {exc.strerror}", file=str(path)) from None
-    data = parse_toml(text, str(path))
-    if not isinstance(data.get("scenario"), dict):
-        raise ModelError("no [scenario] table to change", file=str(path), key="scenario")
-    data["scenario"].update(changes)
-    return scenario_from_dict(data, file=str(path), base_dir=path.parent)
+    return _load(path, **changes)
 
 
 def build(model, velocity: float | None = None, density: float | None = None) -> Built:

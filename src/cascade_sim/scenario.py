@@ -466,14 +466,19 @@ def _check_signals(patterns: list[str], model: Model, rub: bool, file: str) -> N
                        "e.g. 'blade_h[*]', 'lift[0]')", file, "output.signals")
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file; its model path is relative to the scenario."""
+def load_scenario(path: str | Path, **changes: Any) -> Scenario:
+    """Read and validate a scenario file; its model path is relative to the scenario.
+    ``changes`` replace keys of its ``[scenario]`` table before validation."""
     path = Path(path)
     try:
         text = path.read_bytes()
     except OSError as exc:
         raise ModelError(f"cannot read scenario file: {exc.strerror}", file=str(path)) from None
     data = parse_toml(text, str(path))
+    if changes:
+        if not isinstance(data.get("scenario"), dict):
+            raise ModelError("no [scenario] table to change", file=str(path), key="scenario")
+        data["scenario"].update(changes)
     return scenario_from_dict(data, file=str(path), base_dir=path.parent)
 
 
