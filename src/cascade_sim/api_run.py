@@ -97,7 +97,7 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
             return path
 
         data["kind"] = "modal_table"
-        return Result("aero", data, say.lines, None, table=table, save=save, source=source, log=say)
+        return Result("aero", data, say.lines, None, table=table, save=save, source=source)
     table = AeroTable.from_source(source, beta, k, description=f"{model.name}: {model.aero.model}")
     data["kind"] = "table"
     notes = []
@@ -125,7 +125,7 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
         res_beta = source.resonance_beta(float(k[ki])) if hasattr(source, "resonance_beta") else None
         return aero_plots(beta, k, ell, d, stem=f"{model.name}_aero", k_index=ki, resonance_beta=res_beta)
 
-    return Result("aero", data, say.lines, plotter, table=table, save=save, source=source, log=say)
+    return Result("aero", data, say.lines, plotter, table=table, save=save, source=source)
 
 
 # ---------------------------------------------------------------------------- simulate

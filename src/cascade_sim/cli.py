@@ -19,8 +19,6 @@ from typing import Sequence
 import numpy as np
 
 from . import __version__
-from .api import check_sweep, mode_table  # noqa: F401  (re-exported: the commands' helpers)
-from .api_run import parse_k  # noqa: F401
 from .errors import CascadeSimError, OptionError
 from .io_utils import check_output_dir, check_output_file, printer
 
@@ -97,7 +95,7 @@ def run_scenario(path: str, out_dir: str = "out", quiet: bool = False) -> dict:
     scen = load_scenario(path)
     check_output_dir(out_dir, "--out")
     res = simulate(scen, verbose=not quiet)
-    res.data["scenario"] = str(path)
+    res.data["scenario"] = str(path)  # as given (Scenario.file is the normalised Path)
     files = res.save(out_dir)
     result = dict(res.data)
     result["files"] = [str(f) for f in files[:-1]]
