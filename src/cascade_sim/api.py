@@ -323,6 +323,25 @@ def check_sweep(text: str, model) -> None:
     limits.check_velocity(b, model, "--sweep-velocity: STOP ")
 
 
+def check_lags(lags: int) -> None:
+    """Check the number of lag roots of a rational fit, 1-24 (``--lags``).
+
+    Parameters
+    ----------
+    lags : int
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    OptionError
+    """
+    if not 1 <= lags <= 24:
+        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+
+
 def _vg_k_grid(rotor, u_lo: float, u_hi: float, source=None) -> np.ndarray:
     """The k grid of the V-g (k) method for velocities [u_lo, u_hi], inside the source's range
     (a table is never asked for k outside its data)."""
@@ -544,8 +563,7 @@ def fit(model, method: str = "roger-opt", lags: int = 4, k_max: float | None = N
             limits.check_fit_k_max(k_max, model, label, "fit.k_max")
         except CascadeSimError as exc:
             raise OptionError(f"--k-max: {str(exc).split('] ', 1)[-1]}") from None
-    if not 1 <= lags <= 24:
-        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    check_lags(lags)
     rotor = Rotor.from_model(model)
     source = make_source(model) if source is None else source
     rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise)

@@ -12,8 +12,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .api import Log, PathLike, Result, _model, load_scenario
-from .errors import AeroError, AnalysisError, ModelError, OptionError
+from .api import Log, PathLike, Result, _model, check_lags, load_scenario
+from .errors import AeroError, AnalysisError, ModelError
 
 __all__ = ["aero_table", "simulate", "export_fmu", "campbell"]
 
@@ -271,8 +271,7 @@ def export_fmu(model, path: PathLike, fmi: str = "2.0", step: float | None = Non
     from .fmu.rotor import CROSSCHECK_STEPS, VELOCITY, export_rotor_fmu
     from .rotor import Rotor
 
-    if not 1 <= lags <= 24:
-        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    check_lags(lags)
     model, label = _model(model)
     say = Log(verbose)
     written = export_rotor_fmu(model, path, fmi, step=step, method=method, lags=lags)

@@ -19,7 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from . import __version__
-from .errors import CascadeSimError, OptionError
+from .errors import CascadeSimError
 from .io_utils import check_output_dir, check_output_file, printer
 
 DESCRIPTION = """cascade-sim: time-domain aeroelastic simulation of tuned and mistuned rotors.
@@ -305,9 +305,10 @@ def check_outputs(args: argparse.Namespace) -> None:
     for cmd, attr, opt in _OUTPUT_DIRS:
         if args.command == cmd and getattr(args, attr, None):
             check_output_dir(getattr(args, attr), opt)
-    lags = getattr(args, "lags", None)
-    if lags is not None and not 1 <= lags <= 24:
-        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    if getattr(args, "lags", None) is not None:
+        from .api import check_lags
+
+        check_lags(args.lags)
 
 
 def _remove_partials(args: argparse.Namespace, since: float) -> None:
