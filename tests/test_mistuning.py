@@ -680,10 +680,9 @@ def test_mistune_json_is_strict_with_unreachable_cost_curve_targets(fan, cascade
 
 def test_strict_writer_replaces_any_non_finite_number(tmp_path):
     # The safety net under the producers: NaN/inf anywhere become null, their paths listed.
-    from cascade_sim.mistuning_cli import _finish
+    from cascade_sim.io_utils import write_json
 
-    _finish({"a": float("nan"), "b": [1.0, np.inf], "c": np.float64(2.0)}, [], str(tmp_path / "x.json"),
-            lambda *a: None)
+    write_json(str(tmp_path / "x.json"), {"a": float("nan"), "b": [1.0, np.inf], "c": np.float64(2.0)})
     data = _strict_load(tmp_path / "x.json")
     assert data["a"] is None and data["b"] == [1.0, None] and data["c"] == 2.0
     assert data["null_means_not_finite"] == ["a", "b[1]"]

@@ -8,13 +8,11 @@ plot are written.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from .errors import AnalysisError
-from .io_utils import printer
 
 
 def parse_speeds(text: str) -> np.ndarray:
@@ -34,13 +32,7 @@ def run_campbell(model_path: str, speeds: Sequence[float] | None = None, engine_
                  margin: bool = False) -> dict:
     """The Campbell command: :func:`cascade_sim.api_run.campbell`, its plot and JSON; returns the JSON dict."""
     from .api_run import campbell
+    from .cli import write_result
 
     res = campbell(model_path, speeds, engine_orders, margin=margin, verbose=not quiet)
-    files = res.plot(plot_dir) if plot_dir else []
-    if json_path:
-        res.to_json(json_path)
-        files.append(Path(json_path))
-    say = printer(quiet)
-    for f in files:
-        say(f"wrote {f}")
-    return res.data
+    return write_result(res, json_path, plot_dir, quiet)

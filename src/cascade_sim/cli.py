@@ -31,9 +31,17 @@ option), and the command exits with status 2; an interrupted command exits 130."
 # ---------------------------------------------------------------------------- commands
 # Each command is one call of the Python API (cascade_sim.api*): the API prints the report
 # as it computes (verbose = not quiet); here only the files are written and listed.
-def _wrote(say, paths) -> None:
-    for p in paths:
-        say(f"wrote {p}")
+def write_result(res, json_path: str | None = None, plot_dir: str | None = None, quiet: bool = False) -> dict:
+    """Write a result's figures into ``plot_dir`` and its JSON to ``json_path`` (atomic,
+    strict), list the files written, and return the JSON dict (:class:`cascade_sim.api.Result`)."""
+    files = res.plot(plot_dir) if plot_dir else []
+    if json_path:
+        res.to_json(json_path)
+        files.append(json_path)
+    say = printer(quiet)
+    for f in files:
+        say(f"wrote {f}")
+    return res.data
 
 
 def run_flutter(model_path: str, method: str = "pk", velocity: float | None = None,
@@ -45,13 +53,7 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
 
     res = flutter(model_path, method, velocity, sweep_velocity, coordinates, fit_options=fit_options,
                   verbose=not quiet)
-    say = printer(quiet)
-    plots = res.plot(plot_dir) if plot_dir else []
-    if json_path:
-        res.to_json(json_path)
-        say(f"wrote {json_path}")
-    _wrote(say, plots)
-    return res.data
+    return write_result(res, json_path, plot_dir, quiet)
 
 
 def run_fit(model_path: str, method: str = "roger-opt", lags: int = 4, k_max: float | None = None,
@@ -61,13 +63,7 @@ def run_fit(model_path: str, method: str = "roger-opt", lags: int = 4, k_max: fl
     from .api import fit
 
     res = fit(model_path, method, lags, k_max, steady=steady, noise=noise, verbose=not quiet)
-    say = printer(quiet)
-    if plot_dir:
-        _wrote(say, res.plot(plot_dir))
-    if json_path:
-        res.to_json(json_path)
-        say(f"wrote {json_path}")
-    return res.data
+    return write_result(res, json_path, plot_dir, quiet)
 
 
 def run_aero(model_path: str, out: str, k_text: str | None = None, plot_dir: str | None = None,
@@ -77,8 +73,7 @@ def run_aero(model_path: str, out: str, k_text: str | None = None, plot_dir: str
 
     res = aero_table(model_path, k_text, verbose=not quiet)
     path = res.save(out)
-    if plot_dir:
-        _wrote(printer(quiet), res.plot(plot_dir))
+    write_result(res, plot_dir=plot_dir, quiet=quiet)
     return path
 
 

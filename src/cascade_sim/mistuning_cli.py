@@ -3,31 +3,17 @@
 ``cli.py`` parses the arguments and calls :func:`run_mistune` / :func:`run_montecarlo`: each
 is one call of the Python API (:func:`cascade_sim.api_mistuning.mistune` /
 :func:`~cascade_sim.api_mistuning.montecarlo`, which print the tables as they compute), then
-the plots and the JSON (through :func:`cascade_sim.io_utils.write_json`, atomic); both return
+the plots and the JSON (:func:`cascade_sim.cli.write_result`: atomic, strict); both return
 the JSON-ready dict.  Errors are :mod:`cascade_sim.errors` classes (the CLI prints them as
 one line).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Sequence
 
 from .aero.source import AeroSource
-from .io_utils import printer, write_json
-
-
-def _finish(out: dict, plots: list, json_path: str | None, say) -> dict:
-    """Write the JSON (:func:`~cascade_sim.io_utils.write_json`: atomic, strict, non-finite
-    numbers as null with their keys under ``null_means_not_finite``), list the files
-    written, and return the result dict."""
-    out["plots"] = [str(p) for p in plots]
-    if json_path:
-        write_json(json_path, out)
-        say(f"wrote {json_path}")
-    for p in plots:
-        say(f"wrote {p}")
-    return out
+from .cli import write_result
 
 
 def run_mistune(model_path: str, target_damping: float, pattern: str = "optimal", kind: str = "mass",
@@ -44,8 +30,7 @@ def run_mistune(model_path: str, target_damping: float, pattern: str = "optimal"
                   source=source, cost_curve_targets=cost_curve_targets, cost_curve_blades=cost_curve_blades,
                   scatter_rms=scatter_rms, scatter_samples=scatter_samples, pk_correct=pk_correct, sided=sided,
                   verbose=not quiet)
-    plots = res.plot(Path(plot_dir)) if plot_dir else []
-    return _finish(res.data, plots, json_path, printer(quiet))
+    return write_result(res, json_path, plot_dir, quiet)
 
 
 def run_montecarlo(model_path: str, rms: float, samples: int, pattern: str = "model", kind: str = "mass",
@@ -62,5 +47,4 @@ def run_montecarlo(model_path: str, rms: float, samples: int, pattern: str = "mo
     res = montecarlo(model_path, rms, samples, pattern, kind, target_damping, amplitude, seed, batch_size,
                      scheduler, parallel, engine_order, timeout, source=source, measured_file=measured_file,
                      measured_quantity=measured_quantity, force=force, verbose=not quiet)
-    plots = res.plot(Path(plot_dir)) if plot_dir else []
-    return _finish(res.data, plots, json_path, printer(quiet))
+    return write_result(res, json_path, plot_dir, quiet)
