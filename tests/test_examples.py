@@ -58,6 +58,8 @@ def test_example_runs_and_writes_its_figures(path, tmp_path):
         pk = cs.flutter(ROOT / "models" / "fan14.toml", method="pk").analysis.margin
         assert z0 < 0 and abs(z0 - pk) < 3e-4
     if path.stem == "flutter_boundary_table":
-        # the table was sampled from the flat-plate theory: the boundaries agree to 1 %
+        # the table was sampled from the flat-plate theory with 1 % relative noise on every
+        # coefficient (models/tables/make_example_cfd.py, NOISE = 0.01), so the boundaries agree
+        # to that noise level, 1 %; measured: 0.07 % (185.46 vs 185.59 m/s, both sweep steps)
         u = [float(v) for v in re.findall(r"flutter at U = (\S+) m/s", out)]
         assert len(u) == 2 and abs(u[0] - u[1]) < 0.01 * u[1]
