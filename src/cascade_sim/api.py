@@ -25,7 +25,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from . import limits
-from .errors import AeroError, AnalysisError, CascadeSimError, ModelError, OptionError
+from .errors import AnalysisError, CascadeSimError, ModelError, OptionError
 from .io_utils import printer, progress_bar, to_strict_json, write_atomic
 
 __all__ = ["Result", "Built", "load_model", "load_scenario", "build", "flutter", "fit", "rotor_statespace"]
@@ -240,21 +240,7 @@ def load_scenario(path: PathLike, **changes: Any):
     """
     from .scenario import load_scenario as _load
 
-    if not changes:
-        return _load(path)
-    from .config import parse_toml
-    from .scenario import scenario_from_dict
-
-    path = Path(path)
-    try:
-        text = path.read_bytes()
-    except OSError as exc:
-        raise ModelError(f"cannot read scenario file: {exc.strerror}", file=str(path)) from None
-    data = parse_toml(text, str(path))
-    if not isinstance(data.get("scenario"), dict):
-        raise ModelError("no [scenario] table to change", file=str(path), key="scenario")
-    data["scenario"].update(changes)
-    return scenario_from_dict(data, file=str(path), base_dir=path.parent)
+    return _load(path, **changes)
 
 
 def build(model, velocity: float | None = None, density: float | None = None) -> Built:
@@ -335,6 +321,25 @@ def check_sweep(text: str, model) -> None:
                           f"{limits.MAX_SWEEP_POINTS}; use a larger STEP (at least {(b - a) / (limits.MAX_SWEEP_POINTS - 1):.4g})")
     limits.check_velocity(a, model, "--sweep-velocity: START ")
     limits.check_velocity(b, model, "--sweep-velocity: STOP ")
+
+
+def check_lags(lags: int) -> None:
+    """Check the number of lag roots of a rational fit, 1-24 (``--lags``).
+
+    Parameters
+    ----------
+    lags : int
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    OptionError
+    """
+    if not 1 <= lags <= 24:
+        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
 
 
 def _vg_k_grid(rotor, u_lo: float, u_hi: float, source=None) -> np.ndarray:
@@ -558,8 +563,7 @@ def fit(model, method: str = "roger-opt", lags: int = 4, k_max: float | None = N
             limits.check_fit_k_max(k_max, model, label, "fit.k_max")
         except CascadeSimError as exc:
             raise OptionError(f"--k-max: {str(exc).split('] ', 1)[-1]}") from None
-    if not 1 <= lags <= 24:
-        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    check_lags(lags)
     rotor = Rotor.from_model(model)
     source = make_source(model) if source is None else source
     rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise)

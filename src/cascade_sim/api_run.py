@@ -14,8 +14,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .api import Log, PathLike, Result, _model, load_scenario
-from .errors import AeroError, AnalysisError, ModelError, OptionError
+from .api import Log, PathLike, Result, _model, check_lags, load_scenario
+from .errors import AeroError, AnalysisError, ModelError
 
 __all__ = ["aero_table", "simulate", "export_fmu", "campbell"]
 
@@ -99,7 +99,7 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
             return path
 
         data["kind"] = "modal_table"
-        return Result("aero", data, say.lines, None, table=table, save=save, source=source, log=say)
+        return Result("aero", data, say.lines, None, table=table, save=save, source=source)
     table = AeroTable.from_source(source, beta, k, description=f"{model.name}: {model.aero.model}")
     data["kind"] = "table"
     notes = []
@@ -127,7 +127,7 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
         res_beta = source.resonance_beta(float(k[ki])) if hasattr(source, "resonance_beta") else None
         return aero_plots(beta, k, ell, d, stem=f"{model.name}_aero", k_index=ki, resonance_beta=res_beta)
 
-    return Result("aero", data, say.lines, plotter, table=table, save=save, source=source, log=say)
+    return Result("aero", data, say.lines, plotter, table=table, save=save, source=source)
 
 
 # ---------------------------------------------------------------------------- simulate
@@ -275,8 +275,7 @@ def export_fmu(model, path: PathLike, fmi: str = "2.0", step: float | None = Non
     from .fmu.rotor import CROSSCHECK_STEPS, VELOCITY, export_rotor_fmu
     from .rotor import Rotor
 
-    if not 1 <= lags <= 24:
-        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    check_lags(lags)
     model, label = _model(model)
     say = Log(verbose)
     written = export_rotor_fmu(model, path, fmi, step=step, method=method, lags=lags)

@@ -19,9 +19,7 @@ from typing import Sequence
 import numpy as np
 
 from . import __version__
-from .api import check_sweep, mode_table  # noqa: F401  (re-exported: the commands' helpers)
-from .api_run import parse_k  # noqa: F401
-from .errors import CascadeSimError, OptionError
+from .errors import CascadeSimError
 from .io_utils import check_output_dir, check_output_file, printer
 
 DESCRIPTION = """cascade-sim: time-domain aeroelastic simulation of tuned and mistuned rotors.
@@ -33,9 +31,17 @@ option), and the command exits with status 2; an interrupted command exits 130."
 # ---------------------------------------------------------------------------- commands
 # Each command is one call of the Python API (cascade_sim.api*): the API prints the report
 # as it computes (verbose = not quiet); here only the files are written and listed.
-def _wrote(say, paths) -> None:
-    for p in paths:
-        say(f"wrote {p}")
+def write_result(res, json_path: str | None = None, plot_dir: str | None = None, quiet: bool = False) -> dict:
+    """Write a result's figures into ``plot_dir`` and its JSON to ``json_path`` (atomic,
+    strict), list the files written, and return the JSON dict (:class:`cascade_sim.api.Result`)."""
+    files = res.plot(plot_dir) if plot_dir else []
+    if json_path:
+        res.to_json(json_path)
+        files.append(json_path)
+    say = printer(quiet)
+    for f in files:
+        say(f"wrote {f}")
+    return res.data
 
 
 def run_flutter(model_path: str, method: str = "pk", velocity: float | None = None,
@@ -47,13 +53,7 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
 
     res = flutter(model_path, method, velocity, sweep_velocity, coordinates, fit_options=fit_options,
                   verbose=not quiet)
-    say = printer(quiet)
-    plots = res.plot(plot_dir) if plot_dir else []
-    if json_path:
-        res.to_json(json_path)
-        say(f"wrote {json_path}")
-    _wrote(say, plots)
-    return res.data
+    return write_result(res, json_path, plot_dir, quiet)
 
 
 def run_fit(model_path: str, method: str = "roger-opt", lags: int = 4, k_max: float | None = None,
@@ -63,13 +63,7 @@ def run_fit(model_path: str, method: str = "roger-opt", lags: int = 4, k_max: fl
     from .api import fit
 
     res = fit(model_path, method, lags, k_max, steady=steady, noise=noise, verbose=not quiet)
-    say = printer(quiet)
-    if plot_dir:
-        _wrote(say, res.plot(plot_dir))
-    if json_path:
-        res.to_json(json_path)
-        say(f"wrote {json_path}")
-    return res.data
+    return write_result(res, json_path, plot_dir, quiet)
 
 
 def run_aero(model_path: str, out: str, k_text: str | None = None, plot_dir: str | None = None,
@@ -79,8 +73,7 @@ def run_aero(model_path: str, out: str, k_text: str | None = None, plot_dir: str
 
     res = aero_table(model_path, k_text, verbose=not quiet)
     path = res.save(out)
-    if plot_dir:
-        _wrote(printer(quiet), res.plot(plot_dir))
+    write_result(res, plot_dir=plot_dir, quiet=quiet)
     return path
 
 
@@ -97,7 +90,7 @@ def run_scenario(path: str, out_dir: str = "out", quiet: bool = False) -> dict:
     scen = load_scenario(path)
     check_output_dir(out_dir, "--out")
     res = simulate(scen, verbose=not quiet)
-    res.data["scenario"] = str(path)
+    res.data["scenario"] = str(path)  # as given (Scenario.file is the normalised Path)
     files = res.save(out_dir)
     result = dict(res.data)
     result["files"] = [str(f) for f in files[:-1]]
@@ -307,9 +300,10 @@ def check_outputs(args: argparse.Namespace) -> None:
     for cmd, attr, opt in _OUTPUT_DIRS:
         if args.command == cmd and getattr(args, attr, None):
             check_output_dir(getattr(args, attr), opt)
-    lags = getattr(args, "lags", None)
-    if lags is not None and not 1 <= lags <= 24:
-        raise OptionError(f"--lags: {lags} is not in [1, 24] (lag roots of the fit)")
+    if getattr(args, "lags", None) is not None:
+        from .api import check_lags
+
+        check_lags(args.lags)
 
 
 def _remove_partials(args: argparse.Namespace, since: float) -> None:
