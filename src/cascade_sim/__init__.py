@@ -17,8 +17,6 @@ the module is callable, a call being the API function.
 from __future__ import annotations
 
 import importlib
-import sys
-import types
 
 __version__ = "0.1.0"
 
@@ -43,27 +41,6 @@ _API: dict[str, str] = {
 }
 
 __all__ = list(_API)
-
-
-class _CallableFlutterModule(types.ModuleType):
-    """:mod:`cascade_sim.flutter`, callable as :func:`cascade_sim.api.flutter`."""
-
-    def __call__(self, *args, **kwargs):
-        from .api import flutter
-
-        return flutter(*args, **kwargs)
-
-
-class _Package(types.ModuleType):
-    """The package module: makes the submodule ``flutter`` callable when it is imported."""
-
-    def __setattr__(self, name, value):
-        if name == "flutter" and type(value) is types.ModuleType:
-            value.__class__ = _CallableFlutterModule
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str):

@@ -24,6 +24,8 @@ Structural damping g is hysteretic here: K̂(1 + jg).
 
 from __future__ import annotations
 
+import sys
+import types
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -659,3 +661,26 @@ def parse_range(text: str) -> NDArray[np.float64]:
         raise AnalysisError(f"expected 0 < START < STOP and STEP > 0, got {text!r}")
     n = int(np.floor((b - a) / c + 1e-9)) + 1
     return a + c * np.arange(n)
+
+
+# ---------------------------------------------------------------------------- cs.flutter(...)
+class _CallableModule(types.ModuleType):
+    """This module is also the API call ``cs.flutter(model, method=...)``
+    (:func:`cascade_sim.api.flutter`): ``import cascade_sim.flutter`` sets the package's
+    attribute ``flutter`` to the module, so the module itself answers the call."""
+
+    def __call__(self, *args, **kwargs):
+        from .api import flutter
+
+        return flutter(*args, **kwargs)
+
+    @property
+    def __signature__(self):
+        import inspect
+
+        from .api import flutter
+
+        return inspect.signature(flutter)
+
+
+sys.modules[__name__].__class__ = _CallableModule
