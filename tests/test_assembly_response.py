@@ -390,3 +390,23 @@ def test_wakes_scenario_excites_the_crossing_its_comment_names():
     assert z["excited_nd"] == [8] and z["excitation_hz"][0] == pytest.approx(486.667, abs=1e-3)
     assert [(c["nodal_diameter"], c["family"]) for c in z["crossings"]] == [(8, 3)]
     assert tm.frequency_hz[8, 3] == pytest.approx(z["excitation_hz"][0], rel=1e-2)
+
+
+@pytest.mark.parametrize("argv, opt", [(["modes", "M", "--json", "D"], "--json"),
+                                       (["response", "M", "--engine-order", "8", "--json", "D"], "--json"),
+                                       (["modes", "M", "--plot", "F"], "--plot"),
+                                       (["response", "M", "--engine-order", "8", "--plot", "F"], "--plot")])
+def test_assembly_outputs_are_checked_before_any_work(argv, opt, tmp_path):
+    # Like the other commands: cli.check_outputs refuses a folder given for a JSON file and a
+    # file given for a plot folder from the parsed arguments alone (no model is read).
+    import argparse
+
+    from cascade_sim.cli import build_parser, check_outputs
+    from cascade_sim.errors import OptionError
+
+    (tmp_path / "F").write_text("")
+    (tmp_path / "D").mkdir()
+    args = build_parser().parse_args([str(tmp_path / a) if a in ("D", "F") else a for a in argv])
+    assert isinstance(args, argparse.Namespace)
+    with pytest.raises(OptionError, match=opt):
+        check_outputs(args)

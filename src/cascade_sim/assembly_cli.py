@@ -14,7 +14,7 @@ import argparse
 import numpy as np
 
 from .errors import OptionError
-from .io_utils import check_output_dir, check_output_file, printer
+from .io_utils import check_output_dir, check_output_file
 
 
 def parse_sweep(text: str) -> np.ndarray:
@@ -29,26 +29,17 @@ def parse_sweep(text: str) -> np.ndarray:
     return np.linspace(a, b, n)
 
 
-def _write(res, json_path: str | None, plot_dir: str | None, quiet: bool) -> None:
-    files = res.plot(plot_dir) if plot_dir else []
-    if json_path:
-        res.to_json(json_path)
-        files.append(json_path)
-    say = printer(quiet)
-    for f in files:
-        say(f"wrote {f}")
-
-
 def run_modes(model_path: str, json_path: str | None = None, plot_dir: str | None = None, aero: str = "fixed-k",
               rpm: float | None = None, engine_orders=None, scatter: float | None = None, seed: int = 0,
               quiet: bool = False):
     """The ``modes`` command: :func:`cascade_sim.api_assembly.modes`, its JSON and plots; returns the Result."""
     from .api_assembly import modes
+    from .cli import write_result
 
     json_path and check_output_file(json_path, "--json")
     plot_dir and check_output_dir(plot_dir, "--plot")
     res = modes(model_path, aero, rpm, engine_orders, scatter, seed, verbose=not quiet)
-    _write(res, json_path, plot_dir, quiet)
+    write_result(res, json_path, plot_dir, quiet)
     return res
 
 
@@ -58,12 +49,13 @@ def run_response(model_path: str, engine_order: int, sweep_hz: np.ndarray | None
                  worst_case: float | None = None):
     """The ``response`` command: :func:`cascade_sim.api_assembly.response`, its JSON and plots; returns the Result."""
     from .api_assembly import response
+    from .cli import write_result
 
     json_path and check_output_file(json_path, "--json")
     plot_dir and check_output_dir(plot_dir, "--plot")
     res = response(model_path, engine_order, sweep_hz, dof, scatter, seed, samples, rms, kind, worst_case,
                    verbose=not quiet)
-    _write(res, json_path, plot_dir, quiet)
+    write_result(res, json_path, plot_dir, quiet)
     return res
 
 
