@@ -84,3 +84,20 @@ def test_non_real_structure_refused():
     r = Rotor.section(5, ("torsion",), 0.1, 2.0, 0.0, 0.5, [300.0], [0.0], 1.2, 100.0)
     with pytest.raises(ModelError, match="4 blades"):
         r.with_coupling(DiskCoupling(stiffness=np.zeros((4, 1, 1), complex), mass=np.zeros((4, 1, 1), complex)))
+
+
+def test_modal_mass_unit_is_m_b2_L():
+    # BladeStructure.modal_mass_unit = m_R b_R² L_R, the unit of M̂ (blade.py): the section's
+    # span is 1 m, so m b²; a modal blade's is m_R b_R² L_R with b_R at its reference station
+    # and L_R the strips' total width.  Closed forms, rounding only (1e-14).
+    from conftest import MODELS
+
+    from cascade_sim.config import load_model
+    from cascade_sim.structure.blade import section_blade
+
+    sec = section_blade(("bending", "torsion"), 0.1, 2.0, 0.0, 0.0, 0.25, np.array([10.0, 30.0]), np.zeros(2))
+    assert sec.modal_mass_unit == pytest.approx(2.0 * 0.1**2, rel=1e-14)
+    bl = Rotor.from_model(load_model(MODELS / "bladed_disk24.toml")).blade  # a beam blade's modes
+    st = bl.stations
+    ref = st.semi_chord[bl.reference_station]
+    assert bl.modal_mass_unit == pytest.approx(bl.mass_per_span * ref**2 * st.width.sum(), rel=1e-14)

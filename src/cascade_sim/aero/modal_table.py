@@ -265,6 +265,6 @@ def modal_table_source(model) -> ModalTable:
             raise ModelError(f"{where}: the table is referred to {name} = {a!r}, the blade's is {b!r}",
                              file=model.file, key="aero.file")
     if mm is not None:
-        unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+        unit = blade.modal_mass_unit
         table = table.rescaled(np.sqrt(unit / mm))  # η_file = s η_model, s = sqrt(unit/mm)
     return table

@@ -137,6 +137,11 @@ class BladeStructure:
     def n_rows(self) -> int:
         return int(self.row_scale.size)
 
+    @property
+    def modal_mass_unit(self) -> float:
+        """m_R b_R² L_R (kg·m²): the unit of M̂ (module docstring; the section's L = 1 m)."""
+        return self.mass_per_span * self.semi_chord**2 * self.span
+
 
 def section_blade(dofs: tuple[str, ...], semi_chord: float, mass: float, elastic_axis: float,
                   static_unbalance: float, radius_of_gyration: float, omega: NDArray,

@@ -189,7 +189,7 @@ def nondimensional(blade, matrix_si: ArrayLike, kind: str) -> NDArray[np.float64
     kind : {"stiffness", "mass"}
     """
     s = np.asarray(blade.si_scale, dtype=float)
-    unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+    unit = blade.modal_mass_unit
     if kind == "stiffness":
         unit = unit * blade.omega_ref**2
     elif kind != "mass":

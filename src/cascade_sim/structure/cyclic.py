@@ -248,7 +248,7 @@ def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
     if modes.shapes is not None and modes.shapes.shape[1] != P:
         raise ModelError(f"the cyclic modes have {modes.shapes.shape[1]} blade coordinates, the blade {P}",
                          key="structure.file")
-    unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+    unit = blade.modal_mass_unit
     phi = blade_parts(modes, blade) / np.asarray(blade.si_scale, float)[None, :, None] * np.sqrt(unit)
     inv = np.linalg.inv(phi)  # (n_nd, P, P)
     om2 = (modes.omega / blade.omega_ref) ** 2
@@ -284,7 +284,7 @@ def assembly_modes(blade, coupling) -> tuple[NDArray[np.float64], NDArray[np.com
     import scipy.linalg as sla
 
     N, P = coupling.n_blades, blade.n_dof
-    unit = blade.mass_per_span * blade.semi_chord**2 * blade.span
+    unit = blade.modal_mass_unit
     om = np.empty((N // 2 + 1, P))
     sh = np.empty((N // 2 + 1, P, P), complex)
     for n in range(N // 2 + 1):
