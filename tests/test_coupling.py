@@ -70,10 +70,23 @@ def test_mistuning_stays_on_the_blades_and_loss_factor_on_the_coupling():
     (dict(stiffness=[-0.1]), "positive semi-definite"),
     (dict(stiffness=[[0.1, 0.2], [0.0, 0.1]]), "symmetric"),
     (dict(stiffness=[np.nan]), "finite"),
+    # nondimensional springs are small (k_c ~ 1e-3 of K̂): a negative eigenvalue 1e-7 of the
+    # largest entry is a negative spring, not rounding (the check is relative to the matrix,
+    # the same one as the model file's, structure.coupling.spring_matrix_problem)
+    (dict(stiffness=[1e-6, -1e-13]), "positive semi-definite"),
+    (dict(stiffness=[1e-3], mass=[[1e-6, 2e-6], [2e-6, 1e-6]]), "shape|positive semi-definite"),
+    (dict(stiffness=[[1e-6, 1e-6], [1e-6, 1e-6]], mass=[[1e-6, 2e-6], [2e-6, 1e-6]]), "mass .* positive semi"),
+    (dict(stiffness=[[1e-4, 1e-9], [0.0, 1e-4]]), "symmetric"),
+    (dict(stiffness=np.diag([1e-6, 1e-6]), mass=[1e-3, -1e-3]), "mass .* positive semi-definite"),
 ])
 def test_bad_springs_refused(bad, match):
     with pytest.raises(ModelError, match=match):
         DiskCoupling.springs(6, **bad)
+
+
+def test_links_refuse_a_negative_link_spring():
+    with pytest.raises(ModelError, match="link stiffness .* positive semi-definite"):
+        DiskCoupling.links(6, [[1e-4, 0.0], [0.0, -1e-4]], np.eye(2), np.eye(2))
 
 
 def test_non_real_structure_refused():

@@ -353,11 +353,9 @@ def _spring_matrix(v: Any, n_dof: int, file: str, key: str) -> np.ndarray:
         a = np.diag([num(x) for x in v])
     else:
         raise _fail(f"value {v!r}: expected {expect}", file, key)
-    scale = max(1e-300, float(np.abs(a).max()))
-    if not np.allclose(a, a.T, rtol=1e-12, atol=1e-14 * scale):
-        raise _fail(f"value {v!r}: the matrix must be symmetric (springs between the same coordinates of "
-                    "neighbouring blades store energy ½ Δqᵀ k Δq)", file, key)
-    if np.linalg.eigvalsh(0.5 * (a + a.T)).min() < -1e-12 * scale:
-        raise _fail(f"value {v!r} must be positive semi-definite (a spring or a mass stores no negative "
-                    "energy)", file, key)
+    from .structure.coupling import spring_matrix_problem
+
+    why = spring_matrix_problem(a)
+    if why:
+        raise _fail(f"value {v!r}: the matrix {why}", file, key)
     return 0.5 * (a + a.T)

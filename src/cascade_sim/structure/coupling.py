@@ -127,9 +127,6 @@ class DiskCoupling:
         mc = np.zeros_like(kc) if mass is None else _square(mass, "mass")
         if mc.shape != kc.shape:
             raise ModelError(f"coupling mass has shape {mc.shape}, the stiffness {kc.shape}")
-        for name, x in (("stiffness", kc), ("mass", mc)):
-            if np.linalg.eigvalsh(0.5 * (x + x.T)).min() < -1e-12 * max(1.0, np.abs(x).max()):
-                raise ModelError(f"neighbour coupling {name} must be positive semi-definite, got {x.tolist()}")
         shape = 2.0 * (1.0 - np.cos(interblade_phases(int(n_blades))))[:, None, None]
         return cls(stiffness=(shape * kc).astype(complex), mass=(shape * mc).astype(complex),
                    loss_factor=float(loss_factor))
@@ -152,9 +149,7 @@ class DiskCoupling:
         b = np.atleast_2d(np.asarray(behind, dtype=float))
         if a.shape != b.shape or k.shape != (a.shape[0], a.shape[0]):
             raise ModelError(f"links need A, B of one shape (L, P) and k (L, L), got {a.shape}, {b.shape}, {k.shape}")
-        _square(k, "stiffness")
-        if np.linalg.eigvalsh(0.5 * (k + k.T)).min() < -1e-12 * max(1.0, np.abs(k).max()):
-            raise ModelError(f"link stiffness must be positive semi-definite, got {k.tolist()}")
+        k = _square(k, "link stiffness")
         e = np.exp(1j * interblade_phases(int(n_blades)))[:, None, None]
         r = a[None] * e - b[None]  # (N, L, P)
         kk = np.conj(np.swapaxes(r, 1, 2)) @ k[None] @ r
@@ -212,12 +207,40 @@ def coupling_from_spec(spec: dict, blade, n_blades: int) -> "DiskCoupling":
     raise ModelError(f"unknown coupling model {spec['model']!r}", key="coupling.model")
 
 
+def spring_matrix_problem(a: NDArray[np.float64]) -> str | None:
+    """What is wrong with ``a`` as a spring or mass matrix (real, square), or None.
+
+    A spring between neighbours stores ½ Δqᵀ k Δq and a mass ½ q̇ᵀ m q̇: the matrix must be
+    symmetric (to 1e-12 relative, 1e-14 of its largest entry absolute: rounding of a matrix
+    typed or computed in double precision) and positive semi-definite (its smallest
+    eigenvalue ≥ −1e-12 of its largest entry: rounding of eigvalsh).  The caller adds where
+    the matrix came from (file, key or argument) to the message.
+
+    Parameters
+    ----------
+    a : ndarray (P, P)
+
+    Returns
+    -------
+    str or None
+    """
+    scale = max(1e-300, float(np.abs(a).max(initial=0.0)))
+    if not np.allclose(a, a.T, rtol=1e-12, atol=1e-14 * scale):
+        return ("must be symmetric (springs between the same coordinates of neighbouring blades store "
+                "energy ½ Δqᵀ k Δq)")
+    if np.linalg.eigvalsh(0.5 * (a + a.T)).min() < -1e-12 * scale:
+        return "must be positive semi-definite (a spring or a mass stores no negative energy)"
+    return None
+
+
 def _square(x: ArrayLike, name: str) -> NDArray[np.float64]:
+    """P values (a diagonal) or a P×P matrix, finite, symmetric and positive semi-definite."""
     a = np.asarray(x, dtype=float)
     if a.ndim == 1:
         a = np.diag(a)
     if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)):
         raise ModelError(f"neighbour coupling {name} must be P finite values or a P×P matrix, got shape {a.shape}")
-    if not np.allclose(a, a.T, rtol=1e-12, atol=0.0):
-        raise ModelError(f"neighbour coupling {name} matrix must be symmetric, got {a.tolist()}")
-    return a
+    why = spring_matrix_problem(a)
+    if why:
+        raise ModelError(f"neighbour coupling {name} {a.tolist()} {why}")
+    return 0.5 * (a + a.T)
