@@ -1,7 +1,7 @@
 """Bladed-disk modes (cascade_sim.assembly): frequencies per nodal diameter, aerodynamic
 damping per ND, mistuned modes and localisation, SNM and FMM reduced models.
 
-Models: the seed's fan (models/fan14.toml, 1 coordinate: torsion; flat-plate cascade), the
+Models: the seed's fan (models/fan14_incompressible.toml, 1 coordinate: torsion; flat-plate cascade), the
 2-DOF compressor with the user's aerodynamic table (models/compressor24_table.toml), and
 the beam blade on 24 blades with shroud springs (models/bladed_disk24.toml: 4 modes, strip
 theory).  Couplings are built in Python (DiskCoupling.springs) or read from [coupling].
@@ -28,7 +28,7 @@ from conftest import MODELS
 
 @pytest.fixture(scope="module")
 def fan():
-    return Rotor.from_model(load_model(MODELS / "fan14.toml"))
+    return Rotor.from_model(load_model(MODELS / "fan14_incompressible.toml"))
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +90,7 @@ def test_tuned_assembly_eigenvalues_are_the_nd_families(fan, disk, which):
     assert np.allclose(Ph.conj().T @ K @ Ph, np.diag(tm.omega[waves, fams] ** 2), atol=1e-9)
 
 
-@pytest.mark.parametrize("model, kc", [("fan14", [0.02]), ("compressor24_table", [0.01, 0.02])])
+@pytest.mark.parametrize("model, kc", [("fan14_incompressible", [0.02]), ("compressor24_table", [0.01, 0.02])])
 def test_aero_damping_fixed_k_is_the_full_assemblys_root(fan, model, kc):
     # Second method: the tuned coupled assembly in blade coordinates with the aerodynamics
     # of every wave at one k ([A] = E diag(A(β_n)) E⁻¹, eq.17) — eig of the N·P problem
@@ -115,7 +115,7 @@ def test_pk_root_is_a_fixed_point(fan):
     # p-k: the converged root satisfies k = k_R Re Ω (1e-9, the iteration's tolerance 1e-10
     # times the contraction) and is the fixed-k root at that k (1e-12).
     r = _ring(fan, [0.02])
-    src = make_source(load_model(MODELS / "fan14.toml"))
+    src = make_source(load_model(MODELS / "fan14_incompressible.toml"))
     pk = asm.aero_damping(r, src, "pk")
     assert pk.converged.all()
     assert np.allclose(pk.k, r.k_ref * pk.omega.real, rtol=1e-9)

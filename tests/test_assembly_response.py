@@ -4,7 +4,7 @@ amplification-against-coupling curve, and the ``modes`` / ``response`` commands.
 
 Aerodynamics: ``Reactive`` (as in test_mistuning: ℓ_αα(β) = a0 + c cos β + jb, the same
 Im ℓ for every β — uniform damping, conservative coupling: Whitehead's setting), the
-built-in flat-plate cascade (fan14) and the user's table (compressor24_table).
+built-in flat-plate cascade (fan14_incompressible) and the user's table (compressor24_table).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ Reactive = partial(_MistuningReactive, c=0.0)
 
 @pytest.fixture(scope="module")
 def fan():
-    return Rotor.from_model(load_model(MODELS / "fan14.toml"))
+    return Rotor.from_model(load_model(MODELS / "fan14_incompressible.toml"))
 
 
 def _ring(rotor, kc, mc=None, g=0.0):
@@ -44,7 +44,7 @@ def _ring(rotor, kc, mc=None, g=0.0):
 
 
 # ============================================================================ the response itself
-@pytest.mark.parametrize("model, kc", [("fan14", [0.01]), ("compressor24_table", [0.005, 0.02])])
+@pytest.mark.parametrize("model, kc", [("fan14_incompressible", [0.01]), ("compressor24_table", [0.005, 0.02])])
 def test_coupled_mistuned_response_is_the_direct_solution(model, kc):
     # Reference: the whole assembly solved directly at every Ω — the rotor's own M̂, K̂
     # (block-circulant coupling with its loss factor, mistuned blocks) and the aerodynamics
@@ -127,7 +127,7 @@ def test_whitehead_bound_fails_outside_its_setting_is_flagged(fan):
 
     assert whitehead_setting(_ring(fan, [0.01]), Reactive(c=1.0), "mass")[0]
     assert not whitehead_setting(_ring(fan, [0.01], g=0.01), Reactive(), "mass")[0]
-    fp = make_source(load_model(MODELS / "fan14.toml"))
+    fp = make_source(load_model(MODELS / "fan14_incompressible.toml"))
     assert not whitehead_setting(_ring(fan, [0.01]), fp, "mass")[0]
     m = load_model(MODELS / "bladed_disk24.toml")
     assert "coordinates per blade" in whitehead_setting(Rotor.from_model(m), make_source(m), "stiffness")[1]
@@ -314,7 +314,7 @@ def test_response_command_worst_case_and_the_coupling_curve_outputs(fan, tmp_pat
     # pattern has the RMS asked for (1e-12) and an amplification ≥ 1 (the tuned pattern is a
     # candidate: the search cannot do worse than ~1); the coupling curve writes its JSON/plot.
     model = tmp_path / "ring14.toml"
-    model.write_text((MODELS / "fan14.toml").read_text().replace('name = "fan14"', 'name = "ring14"')
+    model.write_text((MODELS / "fan14_incompressible.toml").read_text().replace('name = "fan14_incompressible"', 'name = "ring14"')
                      + '\n[coupling]\nmodel = "springs"\nstiffness = [2.0]\n')
     js = tmp_path / "r.json"
     assert main(["response", str(model), "--engine-order", "3", "--worst-case", "0.01", "--kind", "mass",
@@ -354,7 +354,7 @@ def test_coupled_forced_response_is_the_state_space_models_frequency_response():
 
     from cascade_sim import statespace as ss
 
-    m = load_model(MODELS / "fan14.toml")
+    m = load_model(MODELS / "fan14_incompressible.toml")
     src = make_source(m)
     r0 = _ring(mt.rotor_with_blades(Rotor.from_model(m), 6), [0.01])
     N = r0.n_blades
