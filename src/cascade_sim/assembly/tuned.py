@@ -28,12 +28,12 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..aero.source import AeroSource
 from ..errors import AnalysisError
 from ..rotor import Rotor
+from ..structure.cyclic import wave_modes
 from ..transforms import interblade_phases
 
 
@@ -127,7 +127,9 @@ class TunedModes:
 
 
 def nodal_diameter_modes(rotor: Rotor) -> TunedModes:
-    """Tuned frequencies and blade shapes per travelling wave, eq.(1) (mistuning ignored).
+    """Tuned frequencies and blade shapes per travelling wave, eq.(1) (mistuning ignored):
+    :func:`cascade_sim.structure.cyclic.wave_modes` of every wave (the problem that
+    :func:`~cascade_sim.structure.cyclic.assembly_modes` solves for n = 0 … ⌊N/2⌋ in SI).
 
     Parameters
     ----------
@@ -143,16 +145,12 @@ def nodal_diameter_modes(rotor: Rotor) -> TunedModes:
     Mb = tr.mass_blocks()[0]
     Kb = tr.stiffness_blocks(hysteretic=False)[0]
     dM, dK = tr.coupling_blocks(hysteretic=False)
-    N, P = rotor.n_blades, rotor.n_dof
-    omega = np.empty((N, P))
-    shapes = np.empty((N, P, P), dtype=complex)
-    for n in range(N):  # N Hermitian P×P problems (tiny); eigh needs one at a time
-        lam, v = sla.eigh(Kb + dK[n], Mb + dM[n])
-        if lam.min() <= 0:
-            raise AnalysisError(f"wave {n}: the coupled structure has a root Ω² = {lam.min():.3g} <= 0 "
-                                f"(a rigid-body or unstable coupling)")
-        omega[n], shapes[n] = np.sqrt(lam), v
-    return TunedModes(omega=omega, shapes=shapes, omega_ref=rotor.omega_ref)
+    lam, shapes = wave_modes(Mb, Kb, dM, dK)
+    if lam.min() <= 0:
+        n = int(np.argmin(lam.min(axis=1)))
+        raise AnalysisError(f"wave {n}: the coupled structure has a root Ω² = {lam[n].min():.3g} <= 0 "
+                            f"(a rigid-body or unstable coupling)")
+    return TunedModes(omega=np.sqrt(lam), shapes=shapes, omega_ref=rotor.omega_ref)
 
 
 @dataclass

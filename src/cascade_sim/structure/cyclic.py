@@ -274,30 +274,57 @@ def cyclic_coupling(modes: CyclicModes, blade, loss_factor: float = 0.0):
     return DiskCoupling(stiffness=full_k, mass=full_m, loss_factor=float(loss_factor))
 
 
+def wave_modes(mass: NDArray, stiffness: NDArray, coupling_mass: NDArray,
+               coupling_stiffness: NDArray) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    """The tuned assembly's undamped modes of each travelling wave given, nondimensional.
+
+    The generalised Hermitian eigenproblem of each wave n::
+
+        (K̂_b + ΔK̂(β_n)) ψ = Ω² (M̂_b + ΔM̂(β_n)) ψ
+
+    Parameters
+    ----------
+    mass, stiffness : ndarray (P, P)
+        The nominal blade's M̂_b, K̂_b.
+    coupling_mass, coupling_stiffness : ndarray (n_waves, P, P)
+        ΔM̂(β_n), ΔK̂(β_n) without loss factor (Hermitian; real at β = 0, π).
+
+    Returns
+    -------
+    lam : ndarray (n_waves, P)
+        Ω² ascending per wave (the caller checks their sign).
+    shapes : ndarray (n_waves, P, P) complex
+        ψ in column p, ψᴴ(M̂_b + ΔM̂)ψ = 1, each with its largest coordinate real > 0.
+    """
+    import scipy.linalg as sla
+
+    dM, dK = np.asarray(coupling_mass), np.asarray(coupling_stiffness)
+    n, P = dM.shape[0], mass.shape[0]
+    lam = np.empty((n, P))
+    sh = np.empty((n, P, P), complex)
+    for w in range(n):  # Hermitian P×P problems (tiny); eigh takes one at a time
+        lam[w], v = sla.eigh(stiffness + dK[w], mass + dM[w])
+        big = v[np.argmax(np.abs(v), axis=0), np.arange(P)]
+        sh[w] = v * (np.abs(big) / big)[None, :]
+    return lam, sh
+
+
 def assembly_modes(blade, coupling) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
     """The tuned assembly's modes per nodal diameter n = 0 … ⌊N/2⌋ (no damping): frequencies
     (rad/s, ascending) and blade parts in SI blade coordinates, mass-normalised per sector.
 
-    The generalised Hermitian eigenproblem (K̂_b + ΔK̂(β_n)) q̄ = Ω² (M̂_b + ΔM̂(β_n)) q̄ of each
-    nodal diameter; the inverse of :func:`cyclic_coupling` (a lumped model's own modes).
+    :func:`wave_modes` of waves 0 … ⌊N/2⌋ (the same problem as
+    :func:`cascade_sim.assembly.nodal_diameter_modes`) in SI; the inverse of
+    :func:`cyclic_coupling` (a lumped model's own modes).
     """
-    import scipy.linalg as sla
-
-    N, P = coupling.n_blades, blade.n_dof
-    unit = blade.modal_mass_unit
-    om = np.empty((N // 2 + 1, P))
-    sh = np.empty((N // 2 + 1, P, P), complex)
-    for n in range(N // 2 + 1):
-        M = blade.mass + coupling.mass[n]
-        K = blade.stiffness + coupling.stiffness[n]
-        if 2 * n in (0, N):
-            M, K = M.real, K.real
-        lam, v = sla.eigh(K, M)
-        big = v[np.argmax(np.abs(v), axis=0), np.arange(P)]
-        v = v * (np.abs(big) / big)[None, :]  # phase: each mode's largest coordinate real > 0
-        om[n] = np.sqrt(lam) * blade.omega_ref
-        sh[n] = np.asarray(blade.si_scale, float)[:, None] * v / np.sqrt(unit)
-    return om, sh
+    N = coupling.n_blades
+    nd = N // 2 + 1
+    dM, dK = np.array(coupling.mass[:nd]), np.array(coupling.stiffness[:nd])
+    for n in {0, N // 2} if N % 2 == 0 else {0}:
+        dM[n], dK[n] = dM[n].real, dK[n].real  # standing modes: real blocks
+    lam, v = wave_modes(blade.mass, blade.stiffness, dM, dK)
+    sh = np.asarray(blade.si_scale, float)[None, :, None] * v / np.sqrt(blade.modal_mass_unit)
+    return np.sqrt(lam) * blade.omega_ref, sh
 
 
 def write_cyclic_modes(path: str | Path, omega: NDArray, shapes: NDArray, header: str = "") -> None:
