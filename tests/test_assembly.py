@@ -88,6 +88,13 @@ def test_tuned_assembly_eigenvalues_are_the_nd_families(fan, disk, which):
     # orthonormality to rounding (measured 3e-15 on M, 5e-13 on K whose entries reach Ω² ≈ 162)
     assert np.allclose(Ph.conj().T @ M @ Ph, np.eye(Ph.shape[1]), atol=1e-10)
     assert np.allclose(Ph.conj().T @ K @ Ph, np.diag(tm.omega[waves, fams] ** 2), atol=1e-9)
+    # TunedModes.assembly_mode(n, p) is column (p, n) of the basis (the same kron, 1e-14) and
+    # a mode of the full assembly: |Kφ − Ω²Mφ| ≤ 1e-10 of |Kφ| (rounding of eigh)
+    for j in range(0, Ph.shape[1], 5):
+        phi = tm.assembly_mode(int(waves[j]), int(fams[j]))
+        assert np.allclose(phi, Ph[:, j], rtol=0, atol=1e-14)
+        res = K @ phi - tm.omega[waves[j], fams[j]] ** 2 * (M @ phi)
+        assert np.linalg.norm(res) <= 1e-10 * np.linalg.norm(K @ phi)
 
 
 @pytest.mark.parametrize("model, kc", [("fan14_incompressible", [0.02]), ("compressor24_table", [0.01, 0.02])])
@@ -176,6 +183,15 @@ def test_snm_with_every_family_is_the_full_model(disk):
     rom = asm.snm(rotor)
     full = asm.mistuned_modes(rotor)
     assert np.allclose(rom.frequencies(), full.omega, rtol=1e-10)
+    # ReducedModel.modes: the expanded modes Φa are modes of the full mistuned assembly
+    # (|Kφ − Ω²Mφ| ≤ 1e-9 of |Kφ|: rounding of a 96×96 eigh in a basis of cond ~1), mass-
+    # normalised (φᴴMφ = 1, 1e-10), with the frequencies of frequencies()
+    om, phis = rom.modes()
+    assert np.array_equal(om, rom.frequencies()) or np.allclose(om, rom.frequencies(), rtol=1e-14)
+    M, K = rotor.mass_matrix(), rotor.stiffness_matrix(hysteretic=False)
+    R = phis @ K.T - (om**2)[:, None] * (phis @ M.T)
+    assert np.all(np.linalg.norm(R, axis=1) <= 1e-9 * np.linalg.norm(phis @ K.T, axis=1))
+    assert np.allclose(np.einsum("mi,ij,mj->m", phis.conj(), M, phis), 1.0, atol=1e-10)
     ker = mt.ForcedKernel.from_rotor(rotor, src, 8, dof="mode4", omega_range=(12.5, 12.8))
     Om = np.linspace(12.55, 12.75, 9)
     q_full = ker.solve(rotor.mass_matrix(), rotor.stiffness_matrix(), Om)
