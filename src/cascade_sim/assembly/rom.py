@@ -73,15 +73,9 @@ class ReducedModel:
         return np.sqrt(np.clip(lam, 0.0, None)), (self.basis @ a).T
 
     def response(self, kernel: ForcedKernel, Omega: ArrayLike) -> NDArray[np.complex128]:
-        """Complex forced response q̄ ≈ Φa (n_Ω, N, P) under the kernel's engine order and aerodynamics."""
-        Om = np.atleast_1d(np.asarray(Omega, dtype=float))
-        Q, f = kernel.aero(Om)
-        Ph = self.basis
-        Qr = np.conj(Ph.T)[None] @ Q @ Ph[None]
-        fr = f @ np.conj(Ph)
-        Z = self.stiffness_damped[None] - (Om**2)[:, None, None] * self.mass[None] - Qr
-        a = np.linalg.solve(Z, fr[..., None])[..., 0]
-        return (a @ Ph.T).reshape(Om.size, kernel.n_blades, kernel.n_dof)
+        """Complex forced response q̄ ≈ Φa (n_Ω, N, P) under the kernel's engine order and
+        aerodynamics: :meth:`ForcedKernel.solve` of the reduced matrices in this basis."""
+        return kernel.solve(self.mass, self.stiffness_damped, Omega, basis=self.basis)
 
 
 def snm(rotor: Rotor, families: list[int] | None = None, tuned: TunedModes | None = None) -> ReducedModel:

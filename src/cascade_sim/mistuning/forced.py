@@ -185,18 +185,29 @@ class ForcedKernel:
             M, K = M + self.dM[None], K + self.dK[None]
         return M, K
 
-    def solve(self, M: ArrayLike, K: ArrayLike, Omega: ArrayLike) -> NDArray[np.complex128]:
+    def solve(self, M: ArrayLike, K: ArrayLike, Omega: ArrayLike,
+              basis: ArrayLike | None = None) -> NDArray[np.complex128]:
         """Complex response q̄ (n_Ω, N, d) of one structure given by its whole matrices.
 
         ``M``, ``K`` (n, n): the assembly's nondimensional mass and (complex, with 1+jg)
         stiffness in blade coordinates, coupling included (e.g. ``rotor.mass_matrix()``,
         ``rotor.stiffness_matrix()`` of a rotor with any mistuning, per-mode included);
         solves [K − Ω²(M + [A]/μ)] q̄ = (Ω²/μ) A_w e^{jiβ_E} per unit w̄/U at each Ω.
+
+        With a ``basis`` Φ (n, m), ``M`` and ``K`` are the reduced ΦᴴM̂Φ, ΦᴴK̂Φ (m, m) and the
+        Galerkin problem [K_r − Ω²M_r − ΦᴴQΦ] a = Φᴴf is solved, q̄ = Φa
+        (:class:`cascade_sim.assembly.rom.ReducedModel`).
         """
         Om = np.atleast_1d(np.asarray(Omega, dtype=float))
         Q, f = self.aero(Om)
+        if basis is not None:
+            Ph = np.asarray(basis)
+            Q, f = np.conj(Ph.T)[None] @ Q @ Ph[None], f @ np.conj(Ph)
         Z = np.asarray(K)[None] - (Om**2)[:, None, None] * np.asarray(M)[None] - Q
-        return np.linalg.solve(Z, f[..., None])[..., 0].reshape(Om.size, self.n_blades, self.n_dof)
+        q = np.linalg.solve(Z, f[..., None])[..., 0]
+        if basis is not None:
+            q = q @ Ph.T
+        return q.reshape(Om.size, self.n_blades, self.n_dof)
 
     def _Z(self, eps: NDArray, dlt: NDArray, Omega: NDArray) -> tuple[NDArray, NDArray]:
         """Dynamic stiffness (S, n_Ω, n, n) and the force (n_Ω, n)."""
