@@ -410,3 +410,19 @@ def test_assembly_outputs_are_checked_before_any_work(argv, opt, tmp_path):
     assert isinstance(args, argparse.Namespace)
     with pytest.raises(OptionError, match=opt):
         check_outputs(args)
+
+
+def test_scatter_and_montecarlo_share_one_clip(fan):
+    # One rule (assembly.response.SCATTER_CLIP = 0.5): --scatter and the Monte Carlo samples
+    # are the seeded normal draws clipped at ±0.5.  At RMS 0.29, 14 blades, seed 2 two draws
+    # pass 0.5 (the largest 0.708; --scatter clipped at 0.9 before, leaving them): they are
+    # clipped to exactly ±0.5, the others are the raw draws (mistuning.random_pattern).
+    from cascade_sim.assembly.analysis import scattered
+    from cascade_sim.assembly.response import SCATTER_CLIP, scatter_samples
+
+    raw = mt.random_pattern(14, 0.29, 2)
+    assert np.abs(raw).max() > 0.5  # the case exercises the clip
+    x = scattered(fan, 0.29, seed=2).stiffness_mistuning
+    assert SCATTER_CLIP == 0.5 and np.abs(x).max() == 0.5
+    assert np.array_equal(x, np.clip(raw, -0.5, 0.5))
+    assert np.array_equal(scatter_samples(14, 0.29, 2, size=3)[0], x)

@@ -15,11 +15,10 @@ from ..aero.source import AeroSource
 from ..api import Result
 from ..errors import AnalysisError
 from ..mistuning.forced import ForcedKernel, whitehead_bound
-from ..mistuning.patterns import random_pattern
 from ..rotor import Rotor
 from . import plots
 from .mistuned import mistuned_modes
-from .response import peak_of, structure_response
+from .response import peak_of, scatter_samples, structure_response
 from .tuned import aero_damping, folded_nd, nodal_diameter_modes, tuned_copy
 
 
@@ -30,7 +29,8 @@ def scattered(rotor: Rotor, rms: float | None, seed: int = 0, kind: str = "stiff
     ----------
     rotor : Rotor
     rms : float or None
-        RMS of the normal blade deviations (clipped at ±0.9); None: no change.
+        RMS of the normal blade deviations (:func:`~cascade_sim.assembly.response.scatter_samples`, clipped at ±0.5); None:
+        no change.
     seed : int
     kind : {"stiffness", "mass"}
 
@@ -42,7 +42,7 @@ def scattered(rotor: Rotor, rms: float | None, seed: int = 0, kind: str = "stiff
         return rotor
     if not (np.isfinite(rms) and 0 <= rms < 0.3):
         raise AnalysisError(f"--scatter: RMS {rms!r} must be in [0, 0.3)")
-    x = np.clip(random_pattern(rotor.n_blades, rms, seed), -0.9, 0.9)
+    x = scatter_samples(rotor.n_blades, rms, seed)
     if kind == "mass":
         return rotor.with_mistuning(mass=rotor.mass_mistuning + x)
     return rotor.with_mistuning(stiffness=rotor.stiffness_mistuning + x)
@@ -195,7 +195,7 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
          "whitehead_theorem_applies": ok, "whitehead_note": why,
          "mass_mistuning": rotor.mass_mistuning.tolist(), "stiffness_mistuning": rotor.stiffness_mistuning.tolist()}
     if samples:
-        X = np.clip(random_pattern(rotor.n_blades, rms, seed, size=int(samples)), -0.5, 0.5)
+        X = scatter_samples(rotor.n_blades, rms, seed, size=int(samples))
         e0, s0 = rotor.mass_mistuning, rotor.stiffness_mistuning
         eps, dlt = (e0 + X, np.broadcast_to(s0, X.shape)) if kind == "mass" else (np.broadcast_to(e0, X.shape), s0 + X)
         if rotor.mode_mistuning is not None:

@@ -25,6 +25,32 @@ from ..rotor import Rotor
 from ..structure.coupling import DiskCoupling
 
 
+SCATTER_CLIP = 0.5
+"""Random blade deviations (``--scatter`` and the Monte Carlo samples) are clipped at ±0.5:
+a blade keeps between half and 1.5 times its nominal mass or stiffness (1 + x > 0 always).
+At the RMS of real scatter (≤ 0.05) that is ≥ 10σ and never reached; it only bounds the
+normal tail of large trial RMS (``--scatter`` < 0.3)."""
+
+
+def scatter_samples(n_blades: int, rms: float, seed: int = 0, size: int | None = None) -> NDArray[np.float64]:
+    """Independent normal blade deviations of standard deviation ``rms`` (seeded,
+    :func:`cascade_sim.mistuning.random_pattern`) clipped at ±:data:`SCATTER_CLIP`.
+
+    Parameters
+    ----------
+    n_blades : int
+    rms : float
+    seed : int
+    size : int, optional
+        Number of patterns: (size, N); else (N,).
+
+    Returns
+    -------
+    ndarray
+    """
+    return np.clip(random_pattern(n_blades, rms, seed, size=size), -SCATTER_CLIP, SCATTER_CLIP)
+
+
 def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int = 6, width: float | None = None,
             candidates: int = 8, max_points: int = 40001) -> tuple[float, float]:
     """max over Ω in ``window`` of max_i fun(Ω)[:, i] (a peak search).
@@ -170,7 +196,7 @@ def amplification_vs_coupling(rotor: Rotor, source: AeroSource, engine_order: in
         raise AnalysisError(f"coupling stiffness values must be finite and >= 0, got {kc.tolist()}")
     N = rotor.n_blades
     X = (np.asarray(patterns, dtype=float) if patterns is not None
-         else np.clip(random_pattern(N, rms, seed, size=samples), -0.5, 0.5))
+         else scatter_samples(N, rms, seed, size=samples))
     mx, mn = np.empty(kc.size), np.empty(kc.size)
     base = rotor.with_mistuning(np.zeros(N), np.zeros(N))
     for i, k in enumerate(kc):
