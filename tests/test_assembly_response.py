@@ -426,3 +426,84 @@ def test_scatter_and_montecarlo_share_one_clip(fan):
     assert SCATTER_CLIP == 0.5 and np.abs(x).max() == 0.5
     assert np.array_equal(x, np.clip(raw, -0.5, 0.5))
     assert np.array_equal(scatter_samples(14, 0.29, 2, size=3)[0], x)
+
+
+# ============================================================================ Whitehead: exact statement
+class _KReactive(_MistuningReactive):
+    """Reactive with Im ℓ = b (k_R/k)^p + e cos β (k/k_R − 1): for e = 0 uniform over β at every
+    k (inside Whitehead's setting) but changing with k; for e ≠ 0 uniform at k_R only."""
+
+    def __init__(self, k_ref, p=0.0, e=0.0, **kw):
+        super().__init__(**kw)
+        self.k_ref, self.p, self.e = k_ref, p, e
+
+    def k2l(self, beta, k):
+        from cascade_sim.aero.source import as_beta, as_k
+
+        beta, k = as_beta(beta), as_k(k)
+        q = super().k2l(beta, k)
+        im = self.b * (self.k_ref / k[None]) ** self.p + self.e * np.cos(beta)[:, None] * (k[None] / self.k_ref - 1)
+        q[:, :, 1, 1] = ((self.a0 + self.c * np.cos(beta - self.beta_c))[:, None] + 1j * im) * k[None] ** 2
+        return q
+
+
+def _damped(rotor, g):
+    import dataclasses
+
+    return dataclasses.replace(rotor, blade=dataclasses.replace(rotor.blade, damping=np.array([g])))
+
+
+def test_whitehead_setting_checks_the_whole_sweep(fan):
+    # Im A(β) uniform at k_R but not at the sweep's other k (e = 0.01 cos β (k/k_R − 1)): the
+    # setting holds at k_R alone and fails over a ±5 % sweep (whose ends differ by 5e-4 ≫ 1e-9).
+    from cascade_sim.assembly.analysis import whitehead_setting
+
+    src = _KReactive(fan.k_ref, e=0.01, c=0.0)
+    r = _ring(fan, [0.01])
+    assert whitehead_setting(r, src, "mass")[0]
+    ok, why = whitehead_setting(r, src, "mass", (0.95, 1.05))
+    assert not ok and "Im A(β) not uniform at k =" in why
+    assert whitehead_setting(r, _KReactive(fan.k_ref, p=3.0, c=0.0), "mass", (0.95, 1.05))[0]
+
+
+def test_energy_bound_is_the_closed_form_and_whitehead_holds_per_frequency(fan):
+    # ForcedKernel.energy_bound = |f|/γ: for Reactive (A_w = 1, Im A = b) on a blade of loss
+    # factor g, |f| = Ω²/μ and γ = g k̂ + Ω²|b|/μ (closed form; 1e-7: the spline of the aero
+    # in Ω).  Then the exact statement eq.(W) of mistuning.forced: with Im A uniform over β
+    # but |b| falling as k^-60 (inside the setting) the worst mass pattern (RMS 1 %) exceeds
+    # (1+√14)/2 against the tuned PEAK (measured 2.83 > 2.37), while max_i|q_i(Ω)| ≤
+    # (1+√N)/2·|f(Ω)|/γ(Ω) at every frequency (1e-9, rounding).
+    g, b = 1e-4, -0.003
+    r = _damped(_ring(fan, [1.5e-3]), g)
+    ker = mt.ForcedKernel.from_rotor(r, Reactive(b=b), engine_order=0)
+    Om = np.linspace(*ker.window(0.05), 50)
+    mu, kh = r.mass_ratio, r.section_stiffness()[0, 0]
+    assert np.allclose(ker.energy_bound(Om), Om**2 / (mu * g * kh + Om**2 * abs(b)), rtol=1e-7)
+    ker = mt.ForcedKernel.from_rotor(_ring(fan, [1.5e-3]), _KReactive(fan.k_ref, p=60.0, c=0.0), engine_order=3)
+    wc = mt.worst_case_amplification(ker, 0.01, "mass", starts=8, seed=0)
+    assert wc.amplification > 1.1 * wc.bound
+    Om = np.linspace(*ker.window(0.03), 2001)
+    q = ker.response(wc.pattern, None, Om).max(axis=1)
+    assert np.all(q <= wc.bound * ker.energy_bound(Om) * (1 + 1e-9))
+
+
+def test_response_flags_what_it_samples_and_the_band_factor(fan):
+    # A damped blade (g = 1e-4) with mass mistuning is in the setting; Monte Carlo STIFFNESS
+    # samples on it are not (damping g k̂ δ_i differs per blade): the flag follows what is
+    # sampled.  In the setting |f|/γ grows over the band with g > 0 (γ's structural part
+    # does not grow with Ω²): the band factor max|f|/γ / tuned peak is > 1 (eq.W'), and
+    # the amplifications stay within (1+√N)/2 times it.
+    from cascade_sim.assembly.analysis import response_analysis
+
+    r = _damped(_ring(fan, [2e-3]), 1e-4).with_mistuning(mass=mt.random_pattern(14, 0.02, 5))
+    src = Reactive(c=0.5, b=-0.01)
+    d = response_analysis(r, src, 2, samples=8, rms=0.02, kind="stiffness", seed=2).data
+    assert not d["whitehead_theorem_applies"] and "stiffness mistuning" in d["whitehead_note"]
+    assert d["whitehead_band_factor"] is None and d["montecarlo"]["exceeds_bound_in_band"] is None
+    d = response_analysis(r, src, 2, samples=8, rms=0.02, kind="mass", seed=2).data
+    assert d["whitehead_theorem_applies"] and d["whitehead_band_factor"] > 1.0
+    lim = d["whitehead_bound_in_band"]
+    assert lim == pytest.approx(d["whitehead_bound"] * d["whitehead_band_factor"], rel=1e-15)
+    assert d["amplification"] <= lim and d["montecarlo"]["max"] <= lim
+    assert d["montecarlo"]["exceeds_bound_in_band"] == 0
+    json.dumps(d, allow_nan=False)

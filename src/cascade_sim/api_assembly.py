@@ -127,7 +127,12 @@ def response(model, engine_order: int, sweep_hz: Sequence[float] | None = None, 
     Result
         JSON fields ``frequency_hz``, ``blade_amplitude`` (frequencies × blades),
         ``tuned_amplitude``, ``peak``, ``tuned_peak``, ``amplification``,
-        ``whitehead_bound``, ``whitehead_theorem_applies``, ``whitehead_note``, and
+        ``whitehead_bound``, ``whitehead_theorem_applies`` (for every kind of mistuning the
+        result uses: the rotor's, the samples', the worst case's; Im A(β) checked over the
+        sweep), ``whitehead_note``, ``whitehead_band_factor`` and ``whitehead_bound_in_band``
+        (eq.W' of :mod:`cascade_sim.mistuning.forced`: the theorem's bound on the
+        amplification over this sweep, (1+√N)/2 times the factor; null outside the
+        setting), and
         ``montecarlo``, ``worst_case`` when asked; plot: the response and per-blade peaks.
     """
     from .assembly.analysis import response_analysis
@@ -170,7 +175,7 @@ def response(model, engine_order: int, sweep_hz: Sequence[float] | None = None, 
     say(f"tuned peak {d['tuned_peak']:.6g} at {d['tuned_peak_frequency_hz']:.4f} Hz; mistuned peak "
         f"{d['peak']:.6g} at {d['peak_frequency_hz']:.4f} Hz: amplification {d['amplification']:.4f} "
         f"(Whitehead (1+√N)/2 = {d['whitehead_bound']:.4f}, "
-        f"{'a theorem here' if d['whitehead_theorem_applies'] else 'not guaranteed: ' + d['whitehead_note']})")
+        f"{_whitehead_words(d)})")
     if "montecarlo" in d:
         mc = d["montecarlo"]
         say(f"Monte Carlo ({mc['samples']} samples, {mc['kind']} RMS {mc['rms']:g}): amplification mean "
@@ -181,3 +186,13 @@ def response(model, engine_order: int, sweep_hz: Sequence[float] | None = None, 
             f"{100 * wc['fraction_of_bound']:.1f} % of Whitehead's bound")
     d["model"] = label
     return Result("response", d, say.lines, res.plot, analysis=res, rotor=rotor, source=source)
+
+
+def _whitehead_words(d: dict) -> str:
+    """How the report states Whitehead's bound (eq.W' of :mod:`cascade_sim.mistuning.forced`)."""
+    if not d["whitehead_theorem_applies"]:
+        return "not guaranteed: " + d["whitehead_note"]
+    if d["whitehead_band_factor"] > 1 + 1e-6:
+        return (f"a theorem here with |f|/γ varying over the sweep: the bound on the amplification is "
+                f"{d['whitehead_bound_in_band']:.4f}")
+    return "a theorem here"

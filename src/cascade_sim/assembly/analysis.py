@@ -123,33 +123,43 @@ def modes_analysis(rotor: Rotor, source: AeroSource | None = None, name: str = "
     return Result("modes", d, plotter=partial(_modes_figures, name, d))
 
 
-def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str) -> tuple[bool, str]:
-    """Whether the rotor (with mistuning of ``kind``) is in the setting where Whitehead's
-    bound is a theorem (:mod:`cascade_sim.mistuning.forced`), and why not.
+def whitehead_setting(rotor: Rotor, source: AeroSource, kind: str | tuple[str, ...],
+                      omega_range: tuple[float, float] | None = None) -> tuple[bool, str]:
+    """Whether the rotor with mistuning of ``kind`` is in the setting where Whitehead's bound
+    is a theorem (:mod:`cascade_sim.mistuning.forced`, eq.W), and why not.
 
     Parameters
     ----------
     rotor : Rotor
     source : AeroSource
-        Checked at k_R: Im A(β) the same for every wave.
-    kind : {"mass", "stiffness"}
+        Im A(β) must be the same for every wave at every k of the sweep: checked at
+        k = k_R Ω on 9 points from ``omega_range[0]`` to ``omega_range[1]`` (both ends
+        included), at k_R alone without a range.
+    kind : {"mass", "stiffness"} or a tuple of them
+        Every kind of mistuning the analysis puts on the rotor (its own and what it samples).
+    omega_range : (float, float), optional
+        The sweep's Ω = ω/ω_R band.
 
     Returns
     -------
     (bool, str)
     """
+    kinds = (kind,) if isinstance(kind, str) else tuple(kind)
     if rotor.n_dof != 1:
         return False, f"{rotor.n_dof} coordinates per blade (the theorem is for one)"
     if rotor.coupling is not None and rotor.coupling.loss_factor:
         return False, "the coupling has a loss factor (damping not uniform over nodal diameters)"
-    if kind != "mass" and np.any(rotor.damping):
+    if "stiffness" in kinds and np.any(rotor.damping):
         return False, "stiffness mistuning of a structurally damped blade (damping not uniform over blades)"
-    motion, _ = rotor.aero_k2l(source, rotor.k_ref)
-    im = motion[0, :, 0, 0].imag
-    # 1e-9 of |A|: a β-independent Im A (an operator built so) is equal to rounding (measured
-    # 0 for test_mistuning's Reactive); the flat-plate cascade's differs by ~0.75 of |A| (fan14).
-    if np.ptp(im) > 1e-9 * max(1e-300, np.abs(motion[0, :, 0, 0]).max()):
-        return False, "aerodynamic damping differs between travelling waves (Im A(β) not uniform at k_R)"
+    Om = np.array([1.0]) if omega_range is None else np.linspace(omega_range[0], omega_range[1], 9)
+    motion, _ = rotor.aero_k2l(source, rotor.k_ref * Om)  # k²A per k: the ratio test is scale-free
+    a = motion[:, :, 0, 0]
+    # 1e-9 of |A| at each k: a β-independent Im A (an operator built so) is equal to rounding
+    # (measured 0 for test_mistuning's Reactive); the flat-plate cascade's differs by ~0.75 of |A|.
+    spread = np.ptp(a.imag, axis=1) / np.maximum(1e-300, np.abs(a).max(axis=1))
+    if np.any(spread > 1e-9):
+        at = rotor.k_ref * Om[int(np.argmax(spread))]
+        return False, f"aerodynamic damping differs between travelling waves (Im A(β) not uniform at k = {at:.4g})"
     return True, "one coordinate per blade, conservative coupling, uniform damping, engine-order forcing"
 
 
@@ -185,14 +195,22 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
     tpk, tom = peak_of(lambda o: structure_response(ker, tuned, o)[:, :1], w, width=hw)
     blade_pk = amp.max(axis=0)
     stiff = np.any(rotor.stiffness_mistuning) or (rotor.mode_mistuning is not None and np.any(rotor.mode_mistuning))
-    ok, why = whitehead_setting(rotor, source, "stiffness" if stiff else "mass")
+    # every kind of mistuning this result's amplifications are computed with: the rotor's own,
+    # the Monte Carlo samples' and the worst-case search's
+    kinds = ("stiffness" if stiff else "mass",) + ((kind,) if samples or worst_case is not None else ())
+    ok, why = whitehead_setting(rotor, source, kinds, w)
+    # eq.(W') of mistuning.forced: in the setting the theorem bounds the amplification by
+    # (1+√N)/2 · max_band(|f|/γ) / tuned peak (one when |f|/γ is flat over the sweep)
+    factor = float(ker.energy_bound(om_req).max() / tpk) if ok else None
+    bound = whitehead_bound(rotor.n_blades)
     hz = rotor.omega_ref / (2 * np.pi)
     d = {"model": name, "engine_order": int(engine_order), "dof": rotor.dofs[ker.dof], "n_blades": rotor.n_blades,
          "coupled": rotor.is_coupled, "frequency_hz": (om_req * hz).tolist(), "omega": om_req.tolist(),
          "blade_amplitude": amp.tolist(), "tuned_amplitude": t_amp.tolist(), "blade_peak": blade_pk.tolist(),
          "peak": pk, "peak_frequency_hz": om_pk * hz, "tuned_peak": tpk, "tuned_peak_frequency_hz": tom * hz,
-         "amplification": pk / tpk, "whitehead_bound": whitehead_bound(rotor.n_blades),
-         "whitehead_theorem_applies": ok, "whitehead_note": why,
+         "amplification": pk / tpk, "whitehead_bound": bound,
+         "whitehead_theorem_applies": ok, "whitehead_note": why, "whitehead_band_factor": factor,
+         "whitehead_bound_in_band": None if factor is None else bound * max(1.0, factor),
          "mass_mistuning": rotor.mass_mistuning.tolist(), "stiffness_mistuning": rotor.stiffness_mistuning.tolist()}
     if samples:
         X = scatter_samples(rotor.n_blades, rms, seed, size=int(samples))
@@ -205,7 +223,8 @@ def response_analysis(rotor: Rotor, source: AeroSource, engine_order: int, omega
         a = a / tpk
         d["montecarlo"] = {"samples": int(samples), "rms": float(rms), "kind": kind, "seed": int(seed),
                            "mean": float(a.mean()), "max": float(a.max()), "p95": float(np.percentile(a, 95)),
-                           "exceeds_bound": int(np.sum(a > whitehead_bound(rotor.n_blades))),
+                           "exceeds_bound": int(np.sum(a > bound)),
+                           "exceeds_bound_in_band": None if factor is None else int(np.sum(a > bound * max(1.0, factor))),
                            "amplification": a.tolist()}
     if worst_case is not None:
         from ..mistuning.forced import worst_case_amplification

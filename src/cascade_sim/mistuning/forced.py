@@ -5,12 +5,27 @@ rotor has one (:mod:`cascade_sim.structure.coupling`), by the disk and shroud.
 Whitehead's bound is a theorem (Whitehead 1966, 1998) when: one coordinate per blade;
 the dynamic stiffness of the whole assembly is Z(Ω) = H(Ω) + jγ(Ω) I with H Hermitian
 (any mass or stiffness mistuning, any conservative coupling: structural springs and
-masses without loss factor, aerodynamic coupling whose Im ℓ(β) is the same for every β)
-and γ the same for every blade and travelling wave (uniform damping: no stiffness
-mistuning of a structurally damped blade, no coupling loss factor); and forcing of equal
-amplitude on every blade (an engine-order excitation).  Then the energy balance
-γ|q|² = Im(qᴴf) bounds max_i |q_i| by (1+√N)/2 · |f_i|/γ, the tuned peak.  Outside that
-setting (several modes per blade, non-uniform damping) the bound is not guaranteed.
+masses without loss factor, aerodynamic coupling whose Im ℓ(β) is the same for every β
+at every k = k_R Ω of the band) and γ the same for every blade and travelling wave
+(uniform damping: no stiffness mistuning of a structurally damped blade, no coupling
+loss factor); and forcing of equal amplitude on every blade (an engine-order excitation).
+Then, **at each frequency**, the energy balance γ|q|² = Im(qᴴf) bounds::
+
+    max_i |q_i(Ω)| ≤ (1+√N)/2 · |f(Ω)| / γ(Ω)                                        (W)
+
+(|f(Ω)| the force on one blade).  The amplification against the tuned PEAK is bounded by
+(1+√N)/2 only as far as |f|/γ is the same over the band: the tuned peak is |f|/γ at the
+tuned resonance Ω_E (to within the resonance's own width), a mistuned peak at Ω' is
+bounded by |f(Ω')|/γ(Ω'), so::
+
+    max_i |q_i| / tuned peak ≤ (1+√N)/2 · max_band(|f|/γ) / tuned peak               (W')
+
+With purely aerodynamic damping of a k-independent operator (f ∝ Ω², γ ∝ Ω²) the factor
+is one; with a hysteretic g > 0 (γ = g k̂ + Ω²|Im A|/μ: the structural part does not grow
+with Ω²) or an aerodynamic damping that changes with k it is not, and the amplification
+can exceed (1+√N)/2 by that factor (:meth:`ForcedKernel.energy_bound`; the ``response``
+analysis reports it).  Outside the setting (several modes per blade, non-uniform damping)
+no bound is guaranteed.
 """
 
 from __future__ import annotations
@@ -294,6 +309,22 @@ class ForcedKernel:
                                 f"ForcedKernel with a larger max_spread")
         # within the grid (it ends early only where the aerodynamic source's k range ends)
         return max(lo, self.omega_range[0]), min(hi, self.omega_range[1])
+
+    def energy_bound(self, Omega: ArrayLike) -> NDArray[np.float64]:
+        """|f(Ω)|/γ(Ω) of the tuned structure, eq.(W) of the module docstring, at each Ω (n_Ω,).
+
+        γ(Ω) = Im Z_ii(Ω), Z = K̂(1+jg) + ΔK̂(1+jg_c) − Ω²(M̂ + ΔM̂) − Ω²[A]/μ, of the chosen
+        DOF on blade 0, and |f| its engine-order force (per unit w̄/U).  In Whitehead's
+        setting Im Z = γI, and (1+√N)/2 times this is the bound on every blade's amplitude
+        at Ω (any mistuning of the setting); outside it the value has no such meaning.
+        """
+        Om = np.atleast_1d(np.asarray(Omega, dtype=float))
+        z = np.zeros((1, self.n_blades))
+        _, K = (a[0] for a in self._structure(z, z))
+        Q, f = self.aero(Om)
+        i = self.dof
+        gamma = K[i, i].imag - Q[:, i, i].imag  # M̂, ΔM̂ are real: no share in Im Z
+        return np.abs(f[:, i]) / gamma
 
     def tuned_peak(self, window: tuple[float, float] | None = None) -> float:
         """The tuned rotor's peak blade amplitude (every blade the same)."""
