@@ -262,3 +262,20 @@ def test_modes_given_at_the_stations_are_projected(tmp_path):
     spec = parse_coupling({"structure": {"model": "cyclic_modes", "file": str(path)}}, 7, 4, "x.toml", None)
     with pytest.raises(ModelError, match=r"st.csv: \[structure.file\] the modes are given at 10 stations"):
         Rotor.from_model(dataclasses.replace(m, coupling=spec))
+
+
+def test_assembly_modes_are_the_nodal_diameter_modes_in_si():
+    # One per-wave eigenproblem (structure.cyclic.wave_modes): cyclic.assembly_modes (SI, ND
+    # 0..N/2) and assembly.nodal_diameter_modes (every wave, nondimensional) of the lumped
+    # ring: the same frequencies (Ω ω_R, 1e-14) and blade parts (S Φ̂/√(m_R b_R² L_R), 1e-12)
+    # up to nothing (the same phase rule), and the backward waves mirror the forward ones.
+    from cascade_sim.assembly import nodal_diameter_modes
+
+    lumped = make_cyclic_modes.lumped_rotor()
+    om, sh = assembly_modes(lumped.blade, lumped.coupling)
+    tm = nodal_diameter_modes(lumped)
+    nd = om.shape[0]
+    assert np.allclose(om, tm.omega[:nd] * lumped.omega_ref, rtol=1e-14, atol=0)
+    si = np.asarray(lumped.blade.si_scale, float)[None, :, None] * tm.shapes[:nd] / np.sqrt(lumped.blade.modal_mass_unit)
+    assert np.allclose(sh, si, rtol=0, atol=1e-12 * np.abs(sh).max())
+    assert np.allclose(tm.omega, tm.omega[(-np.arange(12)) % 12], rtol=1e-13)
