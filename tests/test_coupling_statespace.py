@@ -39,7 +39,8 @@ def _ring_model(n=6, dofs=("bending", "torsion"), g=0.01, gc=0.02, k=(3.0e4, 25.
 
 
 def _hand_si(model, n):
-    """M, C, K (SI, blade-major [h, α] per blade) of the section ring from the textbook section."""
+    """M, K and the hysteretic G (K + jG; SI, blade-major [h, α] per blade) of the section ring
+    from the textbook section and the springs' strain energy."""
     bl = model.blade
     m, b = bl.mass, bl.semi_chord
     S, I = m * bl.static_unbalance * b, m * bl.radius_of_gyration**2 * b * b
@@ -49,15 +50,14 @@ def _hand_si(model, n):
     gc = model.coupling["loss_factor"]
     Mb = np.array([[m, S], [S, I]])
     Kb = np.diag([m * wh**2, I * wa**2])
-    Cb = g * np.diag([m * wh, I * wa])  # c = g k/ω at each DOF's frequency
-    M, K, C = np.kron(np.eye(n), Mb), np.kron(np.eye(n), Kb), np.kron(np.eye(n), Cb)
-    Cc = gc * np.diag(kc.diagonal() / np.array([wh, wa]))  # the stated rule: g_c k_pp/ω_p
+    M, K = np.kron(np.eye(n), Mb), np.kron(np.eye(n), Kb)
+    G = g * K.copy()
     for i in range(n):
         j = (i + 1) % n
         for a, bb, sg in ((i, i, 1), (j, j, 1), (i, j, -1), (j, i, -1)):
             K[2 * a:2 * a + 2, 2 * bb:2 * bb + 2] += sg * kc
-            C[2 * a:2 * a + 2, 2 * bb:2 * bb + 2] += sg * Cc
-    return M, C, K
+            G[2 * a:2 * a + 2, 2 * bb:2 * bb + 2] += sg * gc * kc
+    return M, G, K
 
 
 def test_si_structural_matrices_of_a_spring_ring_match_the_hand_assembly():
@@ -65,33 +65,88 @@ def test_si_structural_matrices_of_a_spring_ring_match_the_hand_assembly():
     model = _ring_model()
     r = Rotor.from_model(model)
     M, C, K = ss.structural_matrices(r)
-    Mh, Ch, Kh = _hand_si(model, 6)
-    for a, b in ((M, Mh), (C, Ch), (K, Kh)):
+    Mh, Gh, Kh = _hand_si(model, 6)
+    for a, b in ((M, Mh), (K, Kh)):
         assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
-    # the vacuum state space: transfer function = the hand-written frequency-domain solve
+    # the damping, against the physics: in every undamped mode of the hand-written ring the
+    # viscous force at the mode's own frequency dissipates, per cycle, what the hysteretic one
+    # does (π ω φᵀCφ = π φᵀGφ, both for unit amplitude); the modes of the hand matrices
+    # (eigh), 1e-9 of the largest modal loss (rounding of the 12×12 eigenproblems).  The old
+    # rule (c = g k/ω at each coordinate's uncoupled frequency) misses it by up to 40 % here.
+    import scipy.linalg as sla
+
+    lam, phi = sla.eigh(Kh, Mh)
+    w = np.sqrt(lam)
+    vis = w * np.einsum("im,ij,jm->m", phi, C, phi)
+    hys = np.einsum("im,ij,jm->m", phi, Gh, phi)
+    assert np.abs(vis - hys).max() <= 1e-9 * hys.max()
+    assert np.allclose(C, C.T, rtol=0, atol=1e-13 * np.abs(C).max())
+    # the vacuum state space: transfer function = the frequency-domain solve of M, C, K
     sys = ss.rotor_statespace(r, None)
     for w in (300.0, 700.0, 1500.0):
-        H = np.linalg.inv(-w * w * Mh + 1j * w * Ch + Kh)
+        H = np.linalg.inv(-w * w * Mh + 1j * w * C + Kh)
         G = sys(1j * w)[:12, :12]
         assert np.abs(G - H).max() <= 1e-9 * np.abs(H).max()
 
 
+def _zeta(sys):
+    lam = np.linalg.eigvals(np.asarray(sys.A))
+    lam = lam[lam.imag > 0]
+    return -lam.real / np.abs(lam), lam
+
+
 def test_vacuum_damping_of_a_torsion_ring_per_nodal_diameter():
-    # one DOF: mode n has k_n = k_b + 2k(1−cos β_n), c_n = g k_b/ω_b + g_c 2k(1−cos β_n)/ω_b, so
-    # ζ_n = c_n/(2 I ω_n) and ω_n² (1 − ζ_n²) the damped frequency²; 1e-10: eig of 12 states
+    # One DOF per blade, g = 0.01, g_c = 0.02: nodal diameter n is a single mode with stiffness
+    # k_n = k_b + Δk_n, Δk_n = 2k(1 − cos β_n), whose hysteretic loss per cycle is
+    # π (g k_b + g_c Δk_n) A²: its loss factor η_n = (g k_b + g_c Δk_n)/k_n, so the viscous
+    # damping with the same loss at ω_n has ζ_n = η_n/2 (energy balance; no cross terms with
+    # one mode per nodal diameter).  1e-10 of ζ: eig of 12 states.
     model = _ring_model(dofs=("torsion",), k=(0, 25.0))
     r = Rotor.from_model(model)
-    lam = np.linalg.eigvals(ss.rotor_statespace(r, None).A)
-    lam = lam[lam.imag > 0]
+    zeta, lam = _zeta(ss.rotor_statespace(r, None))
     bl = model.blade
     I = bl.mass * bl.radius_of_gyration**2 * bl.semi_chord**2
-    wb = 2 * np.pi * bl.torsion_frequency
+    kb = I * (2 * np.pi * bl.torsion_frequency) ** 2
     dk = 2 * 25.0 * (1 - np.cos(2 * np.pi * np.arange(6) / 6))
-    kn = I * wb**2 + dk
-    cn = 0.01 * I * wb + 0.02 * dk / wb
-    wn = np.sqrt(kn / I)
-    ref = -cn / (2 * I) + 1j * wn * np.sqrt(1 - (cn / (2 * I * wn)) ** 2)
-    assert np.abs(np.sort_complex(lam) - np.sort_complex(ref)).max() <= 1e-10 * np.abs(ref).max()
+    eta = (0.01 * kb + 0.02 * dk) / (kb + dk)
+    wn = np.sqrt((kb + dk) / I)
+    order = np.argsort(np.abs(lam))
+    ref = np.argsort(wn)
+    assert np.abs(zeta[order] - eta[ref] / 2).max() <= 1e-10 * eta.max()
+    assert np.abs(np.abs(lam[order]) - wn[ref]).max() <= 1e-10 * wn.max()
+    # a second method: the hysteretic rotor's own complex eigenvalues, s = j sqrt(λ(M̂⁻¹K̂(1+jg))),
+    # whose ζ = η/2 (1 + O(η²)): |Δζ| ≤ η³ (here ≤ 2e-6 of ζ)
+    lh = np.sqrt(np.linalg.eigvals(np.linalg.solve(r.mass_matrix(), r.stiffness_matrix(True)))) * r.omega_ref
+    sh = 1j * lh
+    zh = np.sort(-sh.real / np.abs(sh))
+    assert np.abs(np.sort(zeta) - zh).max() <= eta.max() ** 3
+
+
+@pytest.mark.parametrize("case", ["cyclic12", "cyclic12_mistuned", "bladed_disk24", "ring_2dof"])
+def test_vacuum_damping_ratio_is_half_the_loss_factor_for_every_assembly_mode(case):
+    # With one loss factor on the whole stiffness (g = g_c), K + jG = K(1 + jg): every mode of the
+    # assembly has loss factor g, so ζ = g/2 exactly for the viscous damping with the same loss
+    # per cycle at each mode's frequency.  Tuned and mistuned, sections (cyclic-modes coupling,
+    # springs) and the 4-mode beam blade on a shroud ring (modes up to 1.8× the blade's).
+    # Tolerance 1e-12 absolute (1e-9 of ζ): rounding of eig of up to 192 states (ε|A|/|λ_min|).
+    import dataclasses
+
+    if case.startswith("cyclic12"):
+        r = Rotor.from_model(load_model(MODELS / "cyclic12.toml"))  # g = g_c = 0.002
+        if case.endswith("mistuned"):
+            r = r.with_mistuning(stiffness=0.02 * np.sin(np.arange(12) * 1.3), mass=0.01 * np.cos(np.arange(12)))
+        g = 0.002
+    elif case == "bladed_disk24":  # mistuned (1 % blade frequencies), the shroud's g_c set to the blade's g
+        r = Rotor.from_model(load_model(MODELS / "bladed_disk24.toml"))
+        g = float(r.damping[0])
+        r = r.with_coupling(dataclasses.replace(r.coupling, loss_factor=g))
+    else:
+        r = Rotor.from_model(_ring_model(g=0.01, gc=0.01))
+        g = 0.01
+    assert np.all(r.damping == g) and r.coupling.loss_factor == g
+    zeta, lam = _zeta(ss.rotor_statespace(r, None))
+    assert lam.size == r.size
+    assert np.abs(zeta - g / 2).max() <= 1e-12
 
 
 def _blades(model, n):

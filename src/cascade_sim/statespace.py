@@ -20,7 +20,10 @@ Structure (per blade i, SI, q = [h, α], h down, α nose up)::
 with S = m x_α b, I = m r_α² b².  Structural damping g is hysteretic in the
 frequency domain; here it is the **equivalent viscous damping at each blade's
 own natural frequency**: c_ij = g_j k_ij/ω_ij with ω_ij = ω_j sqrt((1+δ_i)/(1+ε_i))
-the uncoupled frequency of DOF j of blade i (exact at that frequency only).
+the uncoupled frequency of DOF j of blade i (exact at that frequency only).  Blades
+coupled structurally (disk, shroud) get modal damping on the assembly's own modes
+instead, each mode's viscous damping equal to its hysteretic loss at its own frequency
+(:func:`structural_matrices`, :func:`modal_damping`).
 
 Signal names (python-control reserves "." for ``system.signal``, so the names are
 python-control vector signals: ``interconnect(..., outputs="blade_h")`` takes every
@@ -370,13 +373,20 @@ def _row_outputs(rotor: Rotor) -> tuple[NDArray, NDArray]:
 def structural_matrices(rotor: Rotor) -> tuple[NDArray, NDArray, NDArray]:
     """SI mass, equivalent-viscous damping and stiffness matrices (N·d × N·d, blade-major).
 
-    The hysteretic loss factor g of each blade coordinate becomes the viscous c = g k/ω at
-    that coordinate's uncoupled frequency ω (the same dissipation per cycle there).  A
-    structural coupling (:mod:`cascade_sim.structure.coupling`) adds its SI ΔM, ΔK (the same
-    row and column scaling as the blades') and, for its loss factor g_c, the viscous
-    C_c = g_c W^{-1/2} ΔK W^{-1/2}, W = diag of the nominal blade's uncoupled coordinate
-    frequencies: for springs between like coordinates exactly g_c ΔK_pp/ω_p, the blade
-    rule applied at the coordinate's own frequency (symmetric, positive semi-definite).
+    Uncoupled blades: the hysteretic loss factor g of each blade coordinate becomes the
+    viscous c = g k/ω at that coordinate's uncoupled frequency ω (the same dissipation per
+    cycle there).
+
+    Structurally coupled blades (:mod:`cascade_sim.structure.coupling`, the coupling's SI
+    ΔM, ΔK added with the blades' row and column scaling): the assembly's modes are not the
+    blade coordinates' — the coupling stiffens some of them well above the blade's
+    frequencies — so the damping is **modal damping on the assembly's undamped modes**
+    (:func:`modal_damping`): C = M Φ diag(φ_mᵀ G φ_m/ω_m) Φᵀ M with K Φ = M Φ diag(ω_m²),
+    Φᵀ M Φ = I and G = Im K(1 + jg, 1 + jg_c) the hysteretic part of the whole stiffness
+    (the blades' g and the coupling's g_c).  Each mode's viscous damping at its own
+    frequency then dissipates what its hysteretic loss does (ζ_m = φ_mᵀGφ_m/(2ω_m²);
+    g/2 for every mode when g = g_c everywhere); the cross-mode terms φ_mᵀGφ_n, m ≠ n,
+    are dropped (zero when g = g_c everywhere, since then G = gK).
     """
     from .transforms import block_diag_stack
 
@@ -389,23 +399,75 @@ def structural_matrices(rotor: Rotor) -> tuple[NDArray, NDArray, NDArray]:
     sc = (rs[:, None] * cs[None, :])[None]
     Ms = rotor.mass_blocks() * m * sc
     Ks = rotor.stiffness_blocks(hysteretic=False) * m * rotor.omega_ref**2 * sc
-    kd = np.einsum("ijj->ij", Ks)
-    w_dof = np.sqrt(kd / np.einsum("ijj->ij", Ms))  # uncoupled frequency of each DOF of each blade
-    Cs = np.zeros_like(Ks)
-    idx = np.arange(rotor.n_dof)
-    Cs[:, idx, idx] = rotor.damping[None, :] * kd / w_dof  # c = g k / ω
-    M, C, K = block_diag_stack(Ms), block_diag_stack(Cs), block_diag_stack(Ks)
-    if rotor.coupling is not None:
-        full = np.tile(rs, rotor.n_blades)[:, None] * np.tile(cs, rotor.n_blades)[None, :]
-        dm, dk = rotor.coupling.blade_matrices(hysteretic=False)
-        dk_si = dk.real * m * rotor.omega_ref**2 * full
-        M = M + dm.real * m * full
-        K = K + dk_si
-        if rotor.coupling.loss_factor:
-            w0 = np.tile(np.sqrt(np.diag(rotor.section_stiffness()) / np.diag(rotor.section_mass()))
-                         * rotor.omega_ref, rotor.n_blades)
-            C = C + rotor.coupling.loss_factor * dk_si / np.sqrt(w0[:, None] * w0[None, :])
-    return M, C, K
+    M, K = block_diag_stack(Ms), block_diag_stack(Ks)
+    if rotor.coupling is None:
+        kd = np.einsum("ijj->ij", Ks)
+        w_dof = np.sqrt(kd / np.einsum("ijj->ij", Ms))  # uncoupled frequency of each DOF of each blade
+        Cs = np.zeros_like(Ks)
+        idx = np.arange(rotor.n_dof)
+        Cs[:, idx, idx] = rotor.damping[None, :] * kd / w_dof  # c = g k / ω
+        return M, block_diag_stack(Cs), K
+    full = np.tile(rs, rotor.n_blades)[:, None] * np.tile(cs, rotor.n_blades)[None, :]
+    dm, dk = rotor.coupling.blade_matrices(hysteretic=True)
+    M = M + dm.real * m * full
+    K = K + dk.real * m * rotor.omega_ref**2 * full
+    # the hysteretic part of the whole SI stiffness: the blades' g (per coordinate) and g_c
+    G = np.imag(rotor.stiffness_matrix(hysteretic=True)) * m * rotor.omega_ref**2 * full
+    return M, modal_damping(M, K, G), K
+
+
+def modal_damping(M: NDArray, K: NDArray, G: NDArray, cluster: float = 1e-8) -> NDArray[np.float64]:
+    """Viscous damping equivalent, mode by mode, to a hysteretic damping G (K + jG).
+
+    With the undamped modes K φ_m = ω_m² M φ_m, Φᵀ M Φ = I::
+
+        C = M Φ diag(c_m) Φᵀ M,    c_m = φ_mᵀ G φ_m / ω_m,
+
+    so that φ_mᵀ C φ_m ω_m = φ_mᵀ G φ_m: each mode's viscous dissipation per cycle at its
+    own frequency equals its hysteretic one (ζ_m = φ_mᵀGφ_m/(2ω_m²)).  The cross-mode
+    terms φ_mᵀ G φ_n (m ≠ n) are dropped; inside a group of (nearly) coincident
+    frequencies (a tuned rotor's ±n nodal-diameter pairs: relative spread below
+    ``cluster``) the modes are first rotated to diagonalise G there, so that the result
+    does not depend on the eigensolver's arbitrary basis of the group and keeps the
+    structure's symmetry (block-circulant for a tuned rotor).
+
+    The whole assembly is solved (one real symmetric N·d problem, milliseconds for the
+    sizes here) rather than per nodal diameter: the same result for a tuned rotor, and
+    it holds for a mistuned one too, whose modes are not nodal-diameter modes.
+
+    Parameters
+    ----------
+    M, K : ndarray (n, n)
+        Symmetric mass (positive definite) and stiffness (positive definite) matrices.
+    G : ndarray (n, n)
+        The hysteretic stiffness's imaginary part (its symmetric part is used).
+    cluster : float
+        Relative frequency spread below which modes count as one degenerate group.
+
+    Returns
+    -------
+    ndarray (n, n)
+        C, symmetric positive semi-definite when G is.
+    """
+    import scipy.linalg as sla
+
+    M = 0.5 * (M + M.T)
+    lam, phi = sla.eigh(0.5 * (K + K.T), M)  # Φᵀ M Φ = I
+    if lam.min() <= 0:
+        raise ModelError(f"modal damping needs a positive definite stiffness (lowest eigenvalue {lam.min():.3e})")
+    w = np.sqrt(lam)
+    Gs = 0.5 * (G + G.T)
+    # groups of coincident frequencies (w is ascending)
+    breaks = np.flatnonzero(np.diff(w) > cluster * w[1:]) + 1
+    for grp in np.split(np.arange(w.size), breaks):
+        if grp.size > 1:
+            p = phi[:, grp]
+            _, rot = np.linalg.eigh(p.T @ Gs @ p)
+            phi[:, grp] = p @ rot
+    c = np.einsum("im,ij,jm->m", phi, Gs, phi) / w
+    mp = M @ phi
+    C = (mp * c[None, :]) @ mp.T
+    return 0.5 * (C + C.T)
 
 
 @dataclass
