@@ -72,7 +72,7 @@ def test_si_structural_matrices_of_a_spring_ring_match_the_hand_assembly():
     # viscous force at the mode's own frequency dissipates, per cycle, what the hysteretic one
     # does (π ω φᵀCφ = π φᵀGφ, both for unit amplitude); the modes of the hand matrices
     # (eigh), 1e-9 of the largest modal loss (rounding of the 12×12 eigenproblems).  The old
-    # rule (c = g k/ω at each coordinate's uncoupled frequency) misses it by up to 40 % here.
+    # rule (c = g k/ω at each coordinate's uncoupled frequency) misses it by up to 34 % here.
     import scipy.linalg as sla
 
     lam, phi = sla.eigh(Kh, Mh)
