@@ -25,8 +25,9 @@ demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/cascade-sim modes models/bladed_disk24.toml --json $(OUT)/bladed_disk24_modes.json --plot $(OUT)
 	MPLBACKEND=Agg $(BIN)/cascade-sim response models/bladed_disk24.toml --engine-order 8 --sweep 470:505:300 --dof mode4 --json $(OUT)/bladed_disk24_response.json --plot $(OUT)
 
+# two worker processes (pytest-xdist), one BLAS thread each: both cores, no oversubscription
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q tests
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 tests
 
 $(DOCS_STAMP): $(STAMP) pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[docs]'
