@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from cascade_sim import flutter
+from cascade_sim import flutter, transforms
 from cascade_sim.aero.supersonic import SupersonicCascade
 from cascade_sim.config import load_model
 from cascade_sim.errors import AeroError
@@ -30,8 +30,7 @@ for stagger in [float(v) for v in (sys.argv[2].split(",") if len(sys.argv) > 2 e
             res = flutter.tuned(rotor, src, 0.495)
             L = flutter.self_influence(rotor, src, 0.495)
             A = flutter.travelling_wave_aero(rotor, src, 0.495)[0][:, 0, 0]
-            Lr = np.fft.ifft(A) * 0 + np.array([np.mean(A * np.exp(2j * np.pi * r * np.arange(14) / 14))
-                                                for r in range(14)])
+            Lr = transforms.influence_coefficients(A)            # eq.20
         except AeroError as e:
             print(f"stagger {stagger:g} a {axis:+.1f}: {e}")
             continue

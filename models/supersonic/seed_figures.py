@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cascade_sim import flutter
+from cascade_sim import flutter, transforms
 from cascade_sim.aero import make_source
 from cascade_sim.cli import run_flutter
 from cascade_sim.config import load_model
@@ -42,9 +42,7 @@ def influence_coefficients(model_path: Path) -> np.ndarray:
     """L_r = (1/N) Σ_n A(β_n) e^{jβ_n r}: the force on blade 0 due to blade r (eq.20), 1 DOF."""
     model = load_model(model_path)
     rotor, src = Rotor.from_model(model), make_source(model)
-    A = flutter.travelling_wave_aero(rotor, src, rotor.k_ref)[0][:, 0, 0]
-    n = A.size
-    return np.array([np.mean(A * np.exp(2j * np.pi * r * np.arange(n) / n)) for r in range(n)])
+    return transforms.influence_coefficients(flutter.travelling_wave_aero(rotor, src, rotor.k_ref)[0][:, 0, 0])
 
 
 def fig9(L: np.ndarray, path: Path) -> Path:
