@@ -92,6 +92,8 @@ def test_fig15_16_optimal_more_sensitive_to_scatter_than_alternate(designs):
     # 0.0044 and 0.0010).  Asserted: the optimal design's worst-case loss at least twice the
     # alternate's, the optimum flutters and the alternate does not, both designs meet ζ̄.
     ker, opt, alt = designs
+    # 1e-5: 10x the optimiser's feasibility slack (design.py accepts margin >= target - 1e-6;
+    # the alternate level is root-found, xtol 1e-12); measured both within 1e-16 of 0.002
     assert opt.margin > 0.002 - 1e-5 and alt.margin > 0.002 - 1e-5
     w_opt = mt.worst_case_errors(ker, opt.mass, opt.stiffness, 0.01, "mass", starts=4).margin
     w_alt = mt.worst_case_errors(ker, alt.mass, alt.stiffness, 0.01, "mass", starts=4).margin
