@@ -422,10 +422,10 @@ class SupersonicCascade(AeroSource):
                                 f"discriminant {disc[ib, im]:.2e}); linear theory is singular there")
             win_sets = [self.windows[i:i + 2] for i in range(0, len(self.windows), 2)] if kk > 0 else [(0,)]
             todo = np.arange(bm.size)
-            for ipass, eps in enumerate(win_sets):
-                ops = self._operators(kk, max(eps))
+            for ipass, wins in enumerate(win_sets):
+                ops = self._operators(kk, max(wins))
                 for ib in todo:
-                    q, e, V = self._solve(bm[ib], kk, eps, ops, xc)
+                    q, e, V = self._solve(bm[ib], kk, wins, ops, xc)
                     if ipass:   # the change from the coarser pass bounds the finer pass's error too
                         e = min(e, float(np.abs(q - out[ib, ik]).max() / np.abs(q).max()))
                     out[ib, ik], err[ib, ik] = q, e
@@ -445,8 +445,11 @@ class SupersonicCascade(AeroSource):
             raise AeroError("supersonic cascade produced non-finite coefficients")
         return out
 
-    def _solve(self, b: float, kk: float, eps, ops, xc):
-        """Q (2, 3), its error estimate and the self-upwash V (N, 3) at one (β, k)."""
+    def _solve(self, b: float, kk: float, wins, ops, xc):
+        """Q (2, 3), its error estimate and the self-upwash V (N, 3) at one (β, k).
+
+        ``wins``: the pass's (shortest, longest) window lengths, or ``(0,)`` at k = 0 (finite sum).
+        """
         N, B, a, M = self.n_panels, self._B, self.elastic_axis, self.mach
         ns, vecs, cidx, basis, up, om, nu, vort = ops
         ete = getattr(self, "_ete", None) if kk > 0 else None
@@ -461,7 +464,7 @@ class SupersonicCascade(AeroSource):
         rhs = rhs * np.exp(1j * lam * xc)[:, None]
         F = self._forces(kk, om, nu)
         phase = np.exp(1j * (b + lam * self._dx)) ** ns.astype(float)
-        if eps == (0,):                                       # k = 0: a finite sum
+        if wins == (0,):                                       # k = 0: a finite sum
             A = np.eye(N) + (phase @ vecs)[cidx] @ basis
             V = np.linalg.solve(A, rhs)
             return F @ V, 0.0, V
@@ -475,7 +478,7 @@ class SupersonicCascade(AeroSource):
                             f"{self.stagger_deg:g} deg, gap_chord = {self.gap_chord:g}); linear "
                             f"theory is singular there")
         qs, Vs = [], []
-        for Ls in _window_sets(eps, 1 + 2 * slow.size):
+        for Ls in _window_sets(wins, 1 + 2 * slow.size):
             wf = _corrected_weights(nf, Ls, slow)
             w = phase.copy()
             w[far] = w[far] * wf
