@@ -281,9 +281,9 @@ def _polylog(s, z):
 @pytest.mark.parametrize("rate", [0.3, 0.04, -0.007])
 def test_corrected_weights_sum_slow_series(rate):
     # Reference: polylogarithms by their integral representation.  The model of the upstream
-    # far field, a_n = zⁿ n^{−1/2}(1 + 0.7/n) + (−0.6)ⁿ-type fast terms e^{2.5jn} n^{−1/2},
-    # has the sum Li_{1/2}(z) + 0.7 Li_{3/2}(z) + Li_{1/2}(e^{2.5j}).  The windows are
-    # those of the operator's first pass (100–200 images); at rate 0.007 a plain window of
+    # far field, a_n = zⁿ n^{−1/2}(1 + 0.7/n) plus a fast term e^{2.5jn} n^{−1/2} (rate 2.5 >
+    # SLOW_RATE: left to the windows), has the sum Li_{1/2}(z) + 0.7 Li_{3/2}(z) + Li_{1/2}(e^{2.5j}).
+    # The windows are those of the operator's first pass (100–200 images); at |rate| 0.007 a plain window of
     # 200 images is off by O(1).  Tolerance 1e-6 relative: the n^{−5/2} remainder is absent
     # from the model, what is left is the C∞ windows' cut-off of the fast term.
     from cascade_sim.aero.supersonic import _corrected_weights, _window, _window_sets
