@@ -19,7 +19,10 @@ in it.  Those high k serve only the demo's low-speed end of the p-k sweep.  Betw
 smooths the branch points: the table is exact at its k, an interpolation between them.
 
 Run from the repository root: ``PYTHONPATH=src python models/tables/make_fan14_supersonic.py``
-(a few minutes on one core).
+(a few minutes on one core).  Finished k points are cached in
+``$TMPDIR/fan14_supersonic_<stagger>_<axis>_<cells>.npz`` and reused by the next run; the
+cache's name does not record the operator's version or tol, so delete it after changing
+the operator (``tests/test_supersonic_fan.py`` checks the table at k ≈ 0.495 only).
 """
 
 from __future__ import annotations
