@@ -16,7 +16,7 @@ Figures (in --out, default out/seed_fan):
 * one_sided/ — the added-mass-only (``--sided one``) optimal and alternate designs at 0.002.
 
 Usage (repository root): ``PYTHONPATH=src python models/supersonic/seed_figures.py [--out DIR]
-[--model FILE] [--samples N]``; ``make demo`` runs it (about half a minute).
+[--model FILE] [--samples N]``; ``make demo`` runs it (about 20 s: 18 s measured on 2 shared cores).
 """
 
 from __future__ import annotations
