@@ -19,7 +19,7 @@ from cascade_sim.errors import AeroError
 from cascade_sim.rotor import Rotor
 
 n_panels = int(sys.argv[1]) if len(sys.argv) > 1 else 48
-tol = float(sys.argv[4]) if len(sys.argv) > 4 else 3e-2
+tol = float(sys.argv[4]) if len(sys.argv) > 4 else 1e-3
 model = load_model("models/supersonic/fan14_supersonic.toml")
 for stagger in [float(v) for v in (sys.argv[2].split(",") if len(sys.argv) > 2 else ("55", "60", "65"))]:
     for axis in [float(v) for v in (sys.argv[3].split(",") if len(sys.argv) > 3 else ("-0.2", "0", "0.2", "0.4"))]:
