@@ -618,13 +618,14 @@ def sweep(rotor: Rotor, source: AeroSource, velocities: ArrayLike, method: str =
         results = pk_many([rotor.with_flow(velocity=u) for u in U], source)
         if progress is not None:
             progress(U.size, U.size)
-    start = None
-    for i, u in enumerate(U[len(results):]):
-        res = evaluate(rotor.with_flow(velocity=u), start)
-        results.append(res)
-        start = res
-        if progress is not None:
-            progress(i + 1, U.size)
+    else:
+        start = None
+        for i, u in enumerate(U):
+            res = evaluate(rotor.with_flow(velocity=u), start)
+            results.append(res)
+            start = res
+            if progress is not None:
+                progress(i + 1, U.size)
     results = track(results)
     out = SweepResult(method, U, results)
     zmin = np.array([r.margin for r in results])
