@@ -30,7 +30,7 @@ from .aero.source import AeroSource
 from .errors import AeroError, AnalysisError
 from .flutter import EigenResult, _mac
 from .rotor import Rotor
-from .transforms import aero_matrix_blade
+from .transforms import E_matrix, aero_matrix_blade
 
 _RESIDUAL = 1e-12        # relative eigen-residual ‖Ax - λx‖/‖A‖ a local solve must reach
 _SAME_ROOT_S = 1e-8      # two modes sit on one root: |s_i - s_j| below this times max|s| ...
@@ -168,7 +168,7 @@ class _PkProblem:
         if not self.waves:
             return x
         n = self.blk[prob]
-        ph = np.exp(2j * np.pi * np.outer(n, np.arange(self.nb)) / self.nb) / np.sqrt(self.nb)
+        ph = E_matrix(self.nb)[n] / np.sqrt(self.nb)  # row n of E (symmetric): e^{j2πni/N}
         return (ph[:, :, None] * x[:, None, :]).reshape(x.shape[0], self.n)
 
     def wave_components(self, X: NDArray) -> NDArray:
