@@ -60,6 +60,7 @@ from .config import Model
 from .errors import AnalysisError, FitError, FitWarning, ModelError
 from .fitdata import FitGrid, valid_frequency
 from .rotor import Rotor
+from .structure.blade import SECTION_SYMBOL
 from .transforms import circulant
 
 
@@ -72,7 +73,7 @@ class _DofNames(dict):
         raise KeyError(key)
 
 
-DOF_NAME = _DofNames({"bending": "h", "torsion": "alpha"})
+DOF_NAME = _DofNames(SECTION_SYMBOL)
 
 
 @dataclass
