@@ -85,10 +85,7 @@ class Result:
 
     def select(self, patterns: Sequence[str]) -> "Result":
         """Keep the outputs whose names match any of the glob ``patterns`` (e.g. ``blade[*].h``)."""
-        keep = [i for i, n in enumerate(self.output_labels)
-                if any(fnmatch.fnmatchcase(n, _glob(p)) for p in patterns)]
-        if not keep:
-            raise MarchError(f"no output matches {list(patterns)}; outputs are {self.output_labels[:8]}...")
+        keep = select_outputs(self.output_labels, patterns)
         return Result(self.time, self.outputs[keep], [self.output_labels[i] for i in keep], self.states,
                       self.state_labels, self.inputs, self.input_labels, self.events, self.interrupted,
                       dict(self.info))
