@@ -34,7 +34,7 @@ from cascade_sim.mistuning.forced import ForcedKernel, coupled_omegas
 from cascade_sim.rotor import Rotor
 from cascade_sim.scenario import scenario_from_dict
 from cascade_sim.simulation import _fit, _gust_k_max, simulate
-from cascade_sim.transforms import aero_matrix_blade, interblade_phases
+from cascade_sim.transforms import aero_matrix_blade
 
 from conftest import compressor_dict
 

@@ -1,7 +1,6 @@
 """Rotor speed: Southwell stiffening, the Campbell diagram's crossings, the campbell command."""
 
 import json
-import math
 import subprocess
 import sys
 
