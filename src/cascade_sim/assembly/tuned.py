@@ -203,6 +203,7 @@ def aero_damping(rotor: Rotor, source: AeroSource, method: str = "fixed-k", tune
     Mb = tr.mass_blocks()[0]
     Kb = tr.stiffness_blocks(hysteretic=False)[0]
     dM, dK = tr.coupling_blocks(hysteretic=False)
+    Mn = Mb[None] + dM  # the structural mass per wave (N, P, P), the metric of the mode tracking
     mu, kR = rotor.mass_ratio, rotor.k_ref
     n_idx = np.arange(N)
     omega = np.empty((N, P), dtype=complex)
@@ -213,9 +214,8 @@ def aero_damping(rotor: Rotor, source: AeroSource, method: str = "fixed-k", tune
         for it in range(iterations if method == "pk" else 1):
             motion, _ = rotor.aero_k2l(source, k)  # (N_k, N_β, P, P): wave n at its own k
             A = motion[n_idx, n_idx] / (k**2)[:, None, None]
-            lam, vec = np.linalg.eig(np.linalg.solve(Mb[None] + dM + A / mu, Kb[None] + dK))
+            lam, vec = np.linalg.eig(np.linalg.solve(Mn + A / mu, Kb[None] + dK))
             # the root continuing (n, p): largest |ψ_npᴴ M v| / |v|_M
-            Mn = Mb[None] + dM
             overlap = np.abs(np.einsum("ni,nij,njr->nr", np.conj(tm.shapes[:, :, p]), Mn, vec))
             norm = np.sqrt(np.abs(np.einsum("nir,nij,njr->nr", np.conj(vec), Mn, vec)))
             j = np.argmax(overlap / norm, axis=1)
