@@ -198,11 +198,13 @@ def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicMode
 
 def _check_span(path, shapes: NDArray) -> None:
     n_dof = shapes.shape[1]
-    for n in range(shapes.shape[0]):
-        if np.linalg.cond(shapes[n]) > MAX_CONDITION:
-            raise _fail(path, f"nodal diameter {n}: the blade parts of its {n_dof} modes are linearly dependent "
-                              f"(condition number {np.linalg.cond(shapes[n]):.3g} > {MAX_CONDITION:g}); they must "
-                              "span the blade's coordinates (one mode per coordinate, none repeated)")
+    cond = np.linalg.cond(shapes)  # (n_nd,), stacked: one SVD per nodal diameter
+    bad = np.flatnonzero(cond > MAX_CONDITION)
+    if bad.size:
+        n = int(bad[0])
+        raise _fail(path, f"nodal diameter {n}: the blade parts of its {n_dof} modes are linearly dependent "
+                          f"(condition number {cond[n]:.3g} > {MAX_CONDITION:g}); they must "
+                          "span the blade's coordinates (one mode per coordinate, none repeated)")
 
 
 def blade_parts(modes: CyclicModes, blade, file: str | None = None) -> NDArray[np.complex128]:
