@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import _fail, input_file
+from .config import _fail, _number, input_file
 
 BLADE_MODELS = ("section", "beam", "modes")
 STATION_COLUMNS = ("radius", "semi_chord", "elastic_axis", "mass", "static_unbalance", "torsional_inertia",
@@ -231,9 +231,7 @@ def parse_speed(data: dict, file: str) -> dict | None:
         vals = v if isinstance(v, list) else [v]
         out = []
         for x in vals:
-            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-                raise _fail(f"value {x!r} is not a finite number", file, f"speed.{key}")
-            out.append(float(x))
+            out.append(_number(x, f"speed.{key}", file))
         if not out:
             raise _fail("empty list", file, f"speed.{key}")
         return np.asarray(out)
@@ -338,9 +336,7 @@ def parse_coupling(data: dict, n_blades: int, n_dof: int, file: str, base_dir: P
 def _spring_matrix(v: Any, n_dof: int, file: str, key: str) -> np.ndarray:
     """P values (a diagonal) or P lists of P values: symmetric, positive semi-definite, SI."""
     def num(x):
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-            raise _fail(f"value {x!r} is not a finite number", file, key)
-        return float(x)
+        return _number(x, key, file)
 
     expect = f"{n_dof} values (one per blade coordinate) or {n_dof} lists of {n_dof} (a P×P matrix)"
     if not isinstance(v, list) or len(v) != n_dof:
