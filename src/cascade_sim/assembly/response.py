@@ -81,18 +81,20 @@ def peak_of(fun, window: tuple[float, float], n_coarse: int = 401, refine: int =
     idx = idx[np.argsort(-a[idx])][:candidates]
     best_i = int(np.argmax(a))
     best, om_best = float(a[best_i]), float(Om[best_i])
-    h0 = Om[1] - Om[0]
-    for j in idx:
-        om, h, val = float(Om[j]), h0, float(a[j])
-        for _ in range(refine):
-            loc = np.clip(om + h * np.linspace(-1, 1, 21), lo, hi)
-            v = fun(loc).max(axis=1)
-            jj = int(np.argmax(v))
-            if v[jj] > val:
-                val, om = float(v[jj]), float(loc[jj])
-            h /= 10.0
-        if val > best:
-            best, om_best = val, om
+    # the candidates' zooms side by side: one call of fun per zoom level on (C·21) points
+    om, val = Om[idx].astype(float), a[idx].astype(float)
+    h = Om[1] - Om[0]
+    rows = np.arange(idx.size)
+    for _ in range(refine):
+        loc = np.clip(om[:, None] + h * np.linspace(-1, 1, 21)[None, :], lo, hi)
+        v = fun(loc.ravel()).max(axis=1).reshape(loc.shape)
+        jj = np.argmax(v, axis=1)
+        better = v[rows, jj] > val
+        val, om = np.where(better, v[rows, jj], val), np.where(better, loc[rows, jj], om)
+        h /= 10.0
+    c = int(np.argmax(val))  # the first candidate on ties, as a sequential scan
+    if val[c] > best:
+        best, om_best = float(val[c]), float(om[c])
     return best, om_best
 
 
