@@ -25,7 +25,7 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from ..rotor import Rotor
-from ..transforms import interblade_phases
+from ..transforms import E_matrix
 from .tuned import folded_nd
 
 
@@ -103,7 +103,7 @@ def nd_content(shapes: NDArray, mass_block: NDArray) -> NDArray[np.float64]:
         Rows sum to 1.
     """
     m, N, P = shapes.shape
-    phase = np.exp(-1j * np.outer(interblade_phases(N), np.arange(N))) / np.sqrt(N)  # (n, i)
+    phase = E_matrix(N).conj() / np.sqrt(N)  # (n, i): e^{−jiβ_n}/√N (E of eq.6 is symmetric)
     c = np.einsum("ni,mip->mnp", phase, shapes)
     w = np.einsum("mnp,pq,mnq->mn", np.conj(c), mass_block, c).real
     out = np.zeros((m, N // 2 + 1))

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import AnalysisError
 from ..mistuning.forced import ForcedKernel
 from ..rotor import Rotor
-from ..transforms import interblade_phases
+from ..transforms import E_matrix
 from .tuned import TunedModes, nodal_diameter_modes
 
 
@@ -142,9 +142,7 @@ def fmm(rotor: Rotor, family: int = 0, deviations: ArrayLike | None = None,
         if dev.shape != (N,) or not np.all(np.isfinite(dev)):
             raise AnalysisError(f"FMM deviations: expected {N} finite values, got shape {dev.shape}")
     mean = float(Om.mean())
-    i = np.arange(N)
-    b = interblade_phases(N)
-    E = np.exp(1j * np.outer(i, b)) / np.sqrt(N)  # column n: wave n over the blades
+    E = E_matrix(N) / np.sqrt(N)  # column n: wave n over the blades (unitary, eq.6)
     D = np.conj(E.T) @ (dev[:, None] * E)        # (m, n): (1/N) Σ_i ΔΩ_i e^{j i(β_n − β_m)}
     A = np.diag(Om**2) + 2 * mean * D
     lam, vec = np.linalg.eigh(0.5 * (A + np.conj(A.T)))
@@ -182,7 +180,7 @@ def fmm_identify(tuned_omega: ArrayLike, omega: ArrayLike, shapes: ArrayLike) ->
     N = On.size
     if U.shape != (lam.size, N):
         raise AnalysisError(f"fmm_identify: shapes must be (modes, blades) = ({lam.size}, {N}), got {U.shape}")
-    E = np.exp(1j * np.outer(np.arange(N), interblade_phases(N))) / np.sqrt(N)
+    E = E_matrix(N) / np.sqrt(N)  # column n: wave n over the blades (unitary, eq.6)
     C = E @ np.diag(On**2) @ np.conj(E.T)
     CU = U @ C.T  # row j: (C u_j)ᵀ
     num = np.sum(np.conj(U) * (lam[:, None] * U - CU), axis=0)

@@ -34,7 +34,7 @@ from ..aero.source import AeroSource
 from ..errors import AnalysisError
 from ..rotor import Rotor
 from ..structure.cyclic import wave_modes
-from ..transforms import interblade_phases
+from ..transforms import E_matrix, interblade_phases
 
 
 def tuned_copy(rotor: Rotor) -> Rotor:
@@ -120,7 +120,7 @@ class TunedModes:
             if not 0 <= f < self.n_dof:
                 raise AnalysisError(f"family {f}: the blade has families 0..{self.n_dof - 1}")
         N, P = self.n_blades, self.n_dof
-        W = np.exp(1j * np.outer(np.arange(N), interblade_phases(N))) / np.sqrt(N)  # W[i, n]: wave n on blade i
+        W = E_matrix(N) / np.sqrt(N)  # W[i, n]: wave n on blade i (eq.6, unitary)
         # column (p, n), family-major: kron(W[:, n], ψ_np) as :meth:`assembly_mode`
         Ph = np.einsum("in,ndp->idpn", W, self.shapes[:, :, fam]).reshape(N * P, len(fam) * N)
         return Ph, np.tile(np.arange(N), len(fam)), np.repeat(np.array(fam, dtype=int), N)
