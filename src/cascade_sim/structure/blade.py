@@ -26,7 +26,7 @@ The typical section is the special case b_R = b, L_R = 1 (per unit span).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -127,7 +127,6 @@ class BladeStructure:
     static_unbalance: float = 0.0
     radius_of_gyration: float = 0.0
     reference_station: int = 0
-    extra: dict = field(default_factory=dict, compare=False)
 
     @property
     def n_dof(self) -> int:
