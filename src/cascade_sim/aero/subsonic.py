@@ -485,7 +485,7 @@ class SubsonicCascade(AeroSource):
     # ------------------------------------------------------------------ the solution
     def _static(self, n: int):
         if n not in self._cache:
-            xv, xc, w = gauss_jacobi_points(n)
+            xv, xc, _ = gauss_jacobi_points(n)
             dx = (xc[:, None] - xv[None, :]).ravel()
             # barycentric interpolation from the Chebyshev grid to the pair differences
             xg = self._xg
@@ -535,7 +535,7 @@ class SubsonicCascade(AeroSource):
                           AcousticResonanceWarning, stacklevel=2)
         bm = _reduce_beta(beta)
         out = np.empty((beta.size, k.size, 2, 3), dtype=complex)
-        a, M = self.elastic_axis, self.mach
+        M = self.mach
         for ik, kk in enumerate(k):
             if kk == 0.0:
                 out[:, ik] = self.quasi_steady(beta)

@@ -361,7 +361,7 @@ class SupersonicCascade(AeroSource):
         out[live] = np.exp(1j * nu * (xf - d - self._XR)) - rr_max * (f @ wt)
         return out
 
-    def _forces(self, k: float, om: float, nu: float):
+    def _forces(self, k: float, om: float):
         """Functionals F (2, N): (L, M)/π = F V for the blade self-upwash V (per unit)."""
         N, B, d0, a = self.n_panels, self._B, self._delta, self.elastic_axis
         M = self.mach
@@ -397,7 +397,7 @@ class SupersonicCascade(AeroSource):
         """
         beta = as_beta(beta)
         k = as_k(k)
-        N, B, d0, a = self.n_panels, self._B, self._delta, self.elastic_axis
+        N, B, d0 = self.n_panels, self._B, self._delta
         M = self.mach
         bm = np.mod(beta, _TWO_PI)
         bm = np.where(np.isclose(bm, _TWO_PI, rtol=0, atol=1e-12), 0.0, bm)
@@ -451,7 +451,7 @@ class SupersonicCascade(AeroSource):
         ``wins``: the pass's (shortest, longest) window lengths, or ``(0,)`` at k = 0 (finite sum).
         """
         N, B, a, M = self.n_panels, self._B, self.elastic_axis, self.mach
-        ns, vecs, cidx, basis, up, om, nu, vort = ops
+        ns, vecs, cidx, basis, up, om, _, vort = ops
         ete = getattr(self, "_ete", None) if kk > 0 else None
         lam = kk * M * M / (B * B)
         rhs = np.empty((N, 3), dtype=complex)
@@ -462,7 +462,7 @@ class SupersonicCascade(AeroSource):
             g = g * np.exp(-1j * kk)
         rhs[:, 2] = g
         rhs = rhs * np.exp(1j * lam * xc)[:, None]
-        F = self._forces(kk, om, nu)
+        F = self._forces(kk, om)
         phase = np.exp(1j * (b + lam * self._dx)) ** ns.astype(float)
         if wins == (0,):                                       # k = 0: a finite sum
             A = np.eye(N) + (phase @ vecs)[cidx] @ basis
@@ -534,7 +534,7 @@ def isolated_airfoil_k2l(k: ArrayLike, mach: float, elastic_axis: float = 0.0,
         rhs = np.stack([-1j * kk * np.ones(N), -1.0 - 1j * kk * (xc - a),
                         -np.exp(-1j * kk * xc) * (np.exp(-1j * kk) if gust_reference == "leading_edge"
                                                   else 1.0)], axis=1)
-        out[ik] = c._forces(float(kk), kk * M / B, kk / B) @ (rhs * np.exp(1j * lam * xc)[:, None])
+        out[ik] = c._forces(float(kk), kk * M / B) @ (rhs * np.exp(1j * lam * xc)[:, None])
     return out
 
 
