@@ -445,23 +445,29 @@ class SupersonicCascade(AeroSource):
             raise AeroError("supersonic cascade produced non-finite coefficients")
         return out
 
-    def _solve(self, b: float, kk: float, wins, ops, xc):
-        """Q (2, 3), its error estimate and the self-upwash V (N, 3) at one (β, k).
-
-        ``wins``: the pass's (shortest, longest) window lengths, or ``(0,)`` at k = 0 (finite sum).
-        """
-        N, B, a, M = self.n_panels, self._B, self.elastic_axis, self.mach
-        ns, vecs, cidx, basis, up, om, _, vort = ops
-        ete = getattr(self, "_ete", None) if kk > 0 else None
+    def _required_upwash(self, kk: float, xc) -> NDArray[np.complex128]:
+        """Upwash (N, 3) the blade must see at collocation ``xc`` for unit h/b, α, gust, times e^{jλx}."""
+        B, a, M = self._B, self.elastic_axis, self.mach
         lam = kk * M * M / (B * B)
-        rhs = np.empty((N, 3), dtype=complex)
+        rhs = np.empty((xc.size, 3), dtype=complex)
         rhs[:, 0] = -1j * kk
         rhs[:, 1] = -1.0 - 1j * kk * (xc - a)
         g = -np.exp(-1j * kk * xc)
         if self.gust_reference == "leading_edge":
             g = g * np.exp(-1j * kk)
         rhs[:, 2] = g
-        rhs = rhs * np.exp(1j * lam * xc)[:, None]
+        return rhs * np.exp(1j * lam * xc)[:, None]
+
+    def _solve(self, b: float, kk: float, wins, ops, xc):
+        """Q (2, 3), its error estimate and the self-upwash V (N, 3) at one (β, k).
+
+        ``wins``: the pass's (shortest, longest) window lengths, or ``(0,)`` at k = 0 (finite sum).
+        """
+        N, B, M = self.n_panels, self._B, self.mach
+        ns, vecs, cidx, basis, up, om, _, vort = ops
+        ete = getattr(self, "_ete", None) if kk > 0 else None
+        lam = kk * M * M / (B * B)
+        rhs = self._required_upwash(kk, xc)
         F = self._forces(kk, om)
         phase = np.exp(1j * (b + lam * self._dx)) ** ns.astype(float)
         if wins == (0,):                                       # k = 0: a finite sum
@@ -526,15 +532,11 @@ def isolated_airfoil_k2l(k: ArrayLike, mach: float, elastic_axis: float = 0.0,
                           n_panels)
     if float(mach) != c.mach:
         raise AeroError(f"mach = {mach!r} is not supersonic (needs >= {TRANSONIC_BAND[1]})")
-    B, M, N, a = c._B, c.mach, c.n_panels, c.elastic_axis
+    B, M, N = c._B, c.mach, c.n_panels
     xc = B * (c._XL + c._delta * (np.arange(N) + 0.5))
     out = np.empty((k.size, 2, 3), dtype=complex)
     for ik, kk in enumerate(k):
-        lam = kk * M * M / (B * B)
-        rhs = np.stack([-1j * kk * np.ones(N), -1.0 - 1j * kk * (xc - a),
-                        -np.exp(-1j * kk * xc) * (np.exp(-1j * kk) if gust_reference == "leading_edge"
-                                                  else 1.0)], axis=1)
-        out[ik] = c._forces(float(kk), kk * M / B) @ (rhs * np.exp(1j * lam * xc)[:, None])
+        out[ik] = c._forces(float(kk), kk * M / B) @ c._required_upwash(float(kk), xc)
     return out
 
 
