@@ -124,7 +124,7 @@ def test_steady_cascade_mach_wave_reflections_exact(n_panels):
         lift = 2 * (-V.sum() / (2 * B)) / np.pi
         assert abs(q[ib, 0, 0, 1] - lift) < 1e-10
         c.k2l([b], [0.0])
-        xc, Vs = c.last_upwash
+        _, Vs = c.last_upwash
         # the pressure jump (2/B)·V at k = 0 is piecewise constant with jumps at the
         # impingement points X_A (mid-chord) etc.: cell values equal the reference
         assert np.allclose(Vs[:, 1], np.repeat(V, n_panels // 4), atol=1e-10)

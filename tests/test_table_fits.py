@@ -3,7 +3,6 @@ steady limit, the valid range, noise, and the path table → fit → state space
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 
