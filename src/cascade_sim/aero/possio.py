@@ -64,6 +64,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import special
 
 from ..errors import AeroError
+from .flatplate import _as_float
 from .source import AeroSource, as_beta, as_k
 from .theodorsen import GUST_REFERENCES, TheodorsenAero
 
@@ -76,10 +77,7 @@ DEFAULT_N_POINTS = 24
 
 def check_mach(mach, name: str = "mach") -> float:
     """Validate a subsonic Mach number 0 ≤ M < 1 (AeroError otherwise)."""
-    try:
-        m = float(mach)
-    except (TypeError, ValueError):
-        raise AeroError(f"{name} must be a real number, got {mach!r}") from None
+    m = _as_float(mach, name)
     if not math.isfinite(m) or m < 0:
         raise AeroError(f"{name} must be finite and >= 0, got {mach!r}")
     if m >= 1.0:
