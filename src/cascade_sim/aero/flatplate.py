@@ -418,7 +418,6 @@ class FlatPlateCascade(AeroSource):
                  gust_reference: str = "midchord", n_panels: int | None = None) -> None:
         sc = _as_float(gap_chord, "gap_chord")
         xi = _as_float(stagger_deg, "stagger_deg")
-        a = _as_float(elastic_axis, "elastic_axis")
         if not math.isfinite(sc) or sc <= 0:
             raise AeroError(f"gap_chord (s/c) must be finite and > 0, got {gap_chord!r}")
         if not math.isfinite(xi) or abs(xi) > 90.0:
@@ -430,10 +429,7 @@ class FlatPlateCascade(AeroSource):
             raise AeroError(f"stagger_deg = {stagger_deg!r} is within {NEAR_TANDEM_DEG} deg of ±90 "
                             f"but not tandem; not supported (the wake quadrature cost grows like "
                             f"1/cos ξ): use |stagger_deg| <= {90 - NEAR_TANDEM_DEG:g} or exactly ±90")
-        if not math.isfinite(a):
-            raise AeroError(f"elastic_axis must be finite, got {elastic_axis!r}")
-        if gust_reference not in GUST_REFERENCES:
-            raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
+        a = _check_axis_gust(elastic_axis, gust_reference)
         if n_panels is None:
             n = default_n_vortices(sc, xi)
         else:
@@ -767,6 +763,17 @@ def _as_float(value, name: str) -> float:
         return float(value)
     except (TypeError, ValueError):
         raise AeroError(f"{name} must be a real number, got {value!r}") from None
+
+
+def _check_axis_gust(elastic_axis, gust_reference: str) -> float:
+    """The section parameters every operator takes: ``elastic_axis`` as a finite float and
+    ``gust_reference`` one of GUST_REFERENCES (AeroError naming the value otherwise)."""
+    a = _as_float(elastic_axis, "elastic_axis")
+    if not math.isfinite(a):
+        raise AeroError(f"elastic_axis must be finite, got {elastic_axis!r}")
+    if gust_reference not in GUST_REFERENCES:
+        raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
+    return a
 
 
 def _reduce_beta(beta: NDArray[np.float64]) -> NDArray[np.float64]:

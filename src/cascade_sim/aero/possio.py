@@ -64,9 +64,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import special
 
 from ..errors import AeroError
-from .flatplate import _as_float
+from .flatplate import _as_float, _check_axis_gust
 from .source import AeroSource, as_beta, as_k
-from .theodorsen import GUST_REFERENCES, TheodorsenAero
+from .theodorsen import TheodorsenAero
 
 __all__ = ["PossioAero", "possio_kernel", "gauss_jacobi_points", "log_product_weights",
            "solve_loading", "check_mach", "default_n_points", "DEFAULT_N_POINTS"]
@@ -235,11 +235,7 @@ class PossioAero(AeroSource):
     def __init__(self, mach: float, elastic_axis: float = 0.0, gust_reference: str = "midchord",
                  n_points: int | None = None) -> None:
         self.mach = check_mach(mach)
-        a = float(elastic_axis)
-        if not math.isfinite(a):
-            raise AeroError(f"elastic_axis must be finite, got {elastic_axis!r}")
-        if gust_reference not in GUST_REFERENCES:
-            raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
+        a = _check_axis_gust(elastic_axis, gust_reference)
         n = DEFAULT_N_POINTS if n_points is None else n_points
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 4:
             raise AeroError(f"n_points must be an integer >= 4, got {n_points!r}")

@@ -97,7 +97,6 @@ from .flatplate import FlatPlateCascade, _reduce_beta
 from .possio import (DEFAULT_N_POINTS, PossioAero, check_mach, default_n_points, gauss_jacobi_points,
                      log_product_weights, possio_kernel, solve_loading)
 from .source import AeroSource, as_beta, as_k
-from .theodorsen import GUST_REFERENCES
 
 __all__ = ["SubsonicCascade", "AcousticResonanceWarning", "resonance_k", "cut_on_band",
            "MAX_STAGGER_DEG", "default_n_points"]
@@ -201,9 +200,7 @@ class SubsonicCascade(AeroSource):
                  gust_reference: str = "midchord", n_points: int | None = None,
                  resonance_tol: float = 0.02) -> None:
         self.mach = check_mach(mach)
-        if gust_reference not in GUST_REFERENCES:
-            raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
-        # the incompressible cascade validates the geometry and serves M = 0 and (mapped) k = 0
+        # the incompressible cascade validates the geometry, axis and gust reference and serves M = 0 and (mapped) k = 0
         self._inc = FlatPlateCascade(gap_chord, stagger_deg, elastic_axis=elastic_axis,
                                      gust_reference=gust_reference)
         self.gap_chord = self._inc.gap_chord

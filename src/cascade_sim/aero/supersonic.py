@@ -120,8 +120,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import special
 
 from ..errors import AeroError
+from .flatplate import _check_axis_gust
 from .source import AeroSource, as_beta, as_k
-from .theodorsen import GUST_REFERENCES
 
 __all__ = ["SupersonicCascade", "isolated_airfoil_k2l", "ackeret_lift_slope", "cutoff_discriminant",
            "TRANSONIC_BAND", "AXIAL_MARGIN", "RESONANCE_TOL", "SLOW_RATE", "MIN_RATE"]
@@ -232,10 +232,7 @@ class SupersonicCascade(AeroSource):
                             f"{'supersonic' if m_ax >= 1 else 'near sonic'}, a regime this operator "
                             f"does not cover (needs |stagger| > "
                             f"{math.degrees(math.acos((1 - AXIAL_MARGIN) / M)):.2f} deg at this M)")
-        if not math.isfinite(a):
-            raise AeroError(f"elastic_axis must be finite, got {elastic_axis!r}")
-        if gust_reference not in GUST_REFERENCES:
-            raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
+        _check_axis_gust(elastic_axis, gust_reference)
         if isinstance(n_panels, bool) or not isinstance(n_panels, (int, np.integer)) or n_panels < 4:
             raise AeroError(f"n_panels must be an integer >= 4, got {n_panels!r}")
         if not (isinstance(tol, (int, float)) and tol > 0):
