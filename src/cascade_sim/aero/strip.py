@@ -192,9 +192,7 @@ def strip_blade_operator(source: StripSource, n_blades: int, k: float) -> NDArra
     S, P, N = st.n_stations, source.n_modes, n_blades
     q = source.station_k2l(interblade_phases(N), [k])[:, :, 0]  # (S, N, 2, 3)
     # station DOFs per blade, blade-major: [q_s=0 (h/b, α), q_s=1, ...] for blade 0, then blade 1...
-    Psi = np.zeros((2 * S, P))
-    for s in range(S):
-        Psi[2 * s:2 * s + 2] = source.psi[s]
+    Psi = source.psi.reshape(2 * S, P)  # rows [h/b, α] of station 0, then station 1, ...
     Gs = np.kron(np.eye(N), Psi)  # (N·2S, N·P): blade-major modal → blade-major station DOFs
     W = np.kron(np.eye(N), np.kron(np.diag(source.weight), np.eye(2)))  # strip weights
     T = T_matrix(N, S, 2)  # blade-major → cascade-major station DOFs
