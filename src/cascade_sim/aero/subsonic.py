@@ -445,16 +445,13 @@ class SubsonicCascade(AeroSource):
         out = np.full((beta.size, k.size), np.inf)
         if self.mach == 0.0:
             return out
-        tl, tu = cut_on_band(k, self.mach, self.gap_chord, self.stagger_deg)
-        for ik in range(k.size):
-            if k[ik] == 0:
-                continue
-            half = 0.5 * (tu[ik] - tl[ik])
-            for edge in (tl[ik], tu[ik]):
-                m = np.round((edge - beta) / _TWO_PI)
-                tm = beta + _TWO_PI * m
-                rho = np.sqrt(np.abs((tu[ik] - tm) * (tm - tl[ik]))) / half
-                out[:, ik] = np.minimum(out[:, ik], rho)
+        live = k != 0
+        tl, tu = cut_on_band(k[live], self.mach, self.gap_chord, self.stagger_deg)
+        half = 0.5 * (tu - tl)
+        for edge in (tl, tu):       # the mode nearest each edge of the cut-on band, all (β, k) at once
+            tm = beta[:, None] + _TWO_PI * np.round((edge[None, :] - beta[:, None]) / _TWO_PI)
+            rho = np.sqrt(np.abs((tu - tm) * (tm - tl))) / half
+            out[:, live] = np.minimum(out[:, live], rho)
         return out
 
     def resonance_beta(self, k: float) -> NDArray[np.float64]:
