@@ -97,7 +97,6 @@ from .flatplate import FlatPlateCascade, _reduce_beta
 from .possio import (DEFAULT_N_POINTS, PossioAero, check_mach, default_n_points, gauss_jacobi_points,
                      log_product_weights, possio_kernel, solve_loading)
 from .source import AeroSource, as_beta, as_k
-from .theodorsen import GUST_REFERENCES
 
 __all__ = ["SubsonicCascade", "AcousticResonanceWarning", "resonance_k", "cut_on_band",
            "MAX_STAGGER_DEG", "default_n_points"]
@@ -201,9 +200,7 @@ class SubsonicCascade(AeroSource):
                  gust_reference: str = "midchord", n_points: int | None = None,
                  resonance_tol: float = 0.02) -> None:
         self.mach = check_mach(mach)
-        if gust_reference not in GUST_REFERENCES:
-            raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
-        # the incompressible cascade validates the geometry and serves M = 0 and (mapped) k = 0
+        # the incompressible cascade validates the geometry, axis and gust reference and serves M = 0 and (mapped) k = 0
         self._inc = FlatPlateCascade(gap_chord, stagger_deg, elastic_axis=elastic_axis,
                                      gust_reference=gust_reference)
         self.gap_chord = self._inc.gap_chord
@@ -448,16 +445,13 @@ class SubsonicCascade(AeroSource):
         out = np.full((beta.size, k.size), np.inf)
         if self.mach == 0.0:
             return out
-        tl, tu = cut_on_band(k, self.mach, self.gap_chord, self.stagger_deg)
-        for ik in range(k.size):
-            if k[ik] == 0:
-                continue
-            half = 0.5 * (tu[ik] - tl[ik])
-            for edge in (tl[ik], tu[ik]):
-                m = np.round((edge - beta) / _TWO_PI)
-                tm = beta + _TWO_PI * m
-                rho = np.sqrt(np.abs((tu[ik] - tm) * (tm - tl[ik]))) / half
-                out[:, ik] = np.minimum(out[:, ik], rho)
+        live = k != 0
+        tl, tu = cut_on_band(k[live], self.mach, self.gap_chord, self.stagger_deg)
+        half = 0.5 * (tu - tl)
+        for edge in (tl, tu):       # the mode nearest each edge of the cut-on band, all (β, k) at once
+            tm = beta[:, None] + _TWO_PI * np.round((edge[None, :] - beta[:, None]) / _TWO_PI)
+            rho = np.sqrt(np.abs((tu - tm) * (tm - tl))) / half
+            out[:, live] = np.minimum(out[:, live], rho)
         return out
 
     def resonance_beta(self, k: float) -> NDArray[np.float64]:
@@ -485,7 +479,7 @@ class SubsonicCascade(AeroSource):
     # ------------------------------------------------------------------ the solution
     def _static(self, n: int):
         if n not in self._cache:
-            xv, xc, w = gauss_jacobi_points(n)
+            xv, xc, _ = gauss_jacobi_points(n)
             dx = (xc[:, None] - xv[None, :]).ravel()
             # barycentric interpolation from the Chebyshev grid to the pair differences
             xg = self._xg
@@ -535,7 +529,7 @@ class SubsonicCascade(AeroSource):
                           AcousticResonanceWarning, stacklevel=2)
         bm = _reduce_beta(beta)
         out = np.empty((beta.size, k.size, 2, 3), dtype=complex)
-        a, M = self.elastic_axis, self.mach
+        M = self.mach
         for ik, kk in enumerate(k):
             if kk == 0.0:
                 out[:, ik] = self.quasi_steady(beta)

@@ -120,8 +120,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import special
 
 from ..errors import AeroError
+from .flatplate import _check_axis_gust
 from .source import AeroSource, as_beta, as_k
-from .theodorsen import GUST_REFERENCES
 
 __all__ = ["SupersonicCascade", "isolated_airfoil_k2l", "ackeret_lift_slope", "cutoff_discriminant",
            "TRANSONIC_BAND", "AXIAL_MARGIN", "RESONANCE_TOL", "SLOW_RATE", "MIN_RATE"]
@@ -232,10 +232,7 @@ class SupersonicCascade(AeroSource):
                             f"{'supersonic' if m_ax >= 1 else 'near sonic'}, a regime this operator "
                             f"does not cover (needs |stagger| > "
                             f"{math.degrees(math.acos((1 - AXIAL_MARGIN) / M)):.2f} deg at this M)")
-        if not math.isfinite(a):
-            raise AeroError(f"elastic_axis must be finite, got {elastic_axis!r}")
-        if gust_reference not in GUST_REFERENCES:
-            raise AeroError(f"gust_reference must be one of {GUST_REFERENCES}, got {gust_reference!r}")
+        _check_axis_gust(elastic_axis, gust_reference)
         if isinstance(n_panels, bool) or not isinstance(n_panels, (int, np.integer)) or n_panels < 4:
             raise AeroError(f"n_panels must be an integer >= 4, got {n_panels!r}")
         if not (isinstance(tol, (int, float)) and tol > 0):
@@ -361,7 +358,7 @@ class SupersonicCascade(AeroSource):
         out[live] = np.exp(1j * nu * (xf - d - self._XR)) - rr_max * (f @ wt)
         return out
 
-    def _forces(self, k: float, om: float, nu: float):
+    def _forces(self, k: float, om: float):
         """Functionals F (2, N): (L, M)/π = F V for the blade self-upwash V (per unit)."""
         N, B, d0, a = self.n_panels, self._B, self._delta, self.elastic_axis
         M = self.mach
@@ -397,7 +394,7 @@ class SupersonicCascade(AeroSource):
         """
         beta = as_beta(beta)
         k = as_k(k)
-        N, B, d0, a = self.n_panels, self._B, self._delta, self.elastic_axis
+        N, B, d0 = self.n_panels, self._B, self._delta
         M = self.mach
         bm = np.mod(beta, _TWO_PI)
         bm = np.where(np.isclose(bm, _TWO_PI, rtol=0, atol=1e-12), 0.0, bm)
@@ -445,24 +442,30 @@ class SupersonicCascade(AeroSource):
             raise AeroError("supersonic cascade produced non-finite coefficients")
         return out
 
-    def _solve(self, b: float, kk: float, wins, ops, xc):
-        """Q (2, 3), its error estimate and the self-upwash V (N, 3) at one (β, k).
-
-        ``wins``: the pass's (shortest, longest) window lengths, or ``(0,)`` at k = 0 (finite sum).
-        """
-        N, B, a, M = self.n_panels, self._B, self.elastic_axis, self.mach
-        ns, vecs, cidx, basis, up, om, nu, vort = ops
-        ete = getattr(self, "_ete", None) if kk > 0 else None
+    def _required_upwash(self, kk: float, xc) -> NDArray[np.complex128]:
+        """Upwash (N, 3) the blade must see at collocation ``xc`` for unit h/b, α, gust, times e^{jλx}."""
+        B, a, M = self._B, self.elastic_axis, self.mach
         lam = kk * M * M / (B * B)
-        rhs = np.empty((N, 3), dtype=complex)
+        rhs = np.empty((xc.size, 3), dtype=complex)
         rhs[:, 0] = -1j * kk
         rhs[:, 1] = -1.0 - 1j * kk * (xc - a)
         g = -np.exp(-1j * kk * xc)
         if self.gust_reference == "leading_edge":
             g = g * np.exp(-1j * kk)
         rhs[:, 2] = g
-        rhs = rhs * np.exp(1j * lam * xc)[:, None]
-        F = self._forces(kk, om, nu)
+        return rhs * np.exp(1j * lam * xc)[:, None]
+
+    def _solve(self, b: float, kk: float, wins, ops, xc):
+        """Q (2, 3), its error estimate and the self-upwash V (N, 3) at one (β, k).
+
+        ``wins``: the pass's (shortest, longest) window lengths, or ``(0,)`` at k = 0 (finite sum).
+        """
+        N, B, M = self.n_panels, self._B, self.mach
+        ns, vecs, cidx, basis, up, om, _, vort = ops
+        ete = getattr(self, "_ete", None) if kk > 0 else None
+        lam = kk * M * M / (B * B)
+        rhs = self._required_upwash(kk, xc)
+        F = self._forces(kk, om)
         phase = np.exp(1j * (b + lam * self._dx)) ** ns.astype(float)
         if wins == (0,):                                       # k = 0: a finite sum
             A = np.eye(N) + (phase @ vecs)[cidx] @ basis
@@ -526,15 +529,11 @@ def isolated_airfoil_k2l(k: ArrayLike, mach: float, elastic_axis: float = 0.0,
                           n_panels)
     if float(mach) != c.mach:
         raise AeroError(f"mach = {mach!r} is not supersonic (needs >= {TRANSONIC_BAND[1]})")
-    B, M, N, a = c._B, c.mach, c.n_panels, c.elastic_axis
+    B, M, N = c._B, c.mach, c.n_panels
     xc = B * (c._XL + c._delta * (np.arange(N) + 0.5))
     out = np.empty((k.size, 2, 3), dtype=complex)
     for ik, kk in enumerate(k):
-        lam = kk * M * M / (B * B)
-        rhs = np.stack([-1j * kk * np.ones(N), -1.0 - 1j * kk * (xc - a),
-                        -np.exp(-1j * kk * xc) * (np.exp(-1j * kk) if gust_reference == "leading_edge"
-                                                  else 1.0)], axis=1)
-        out[ik] = c._forces(float(kk), kk * M / B, kk / B) @ (rhs * np.exp(1j * lam * xc)[:, None])
+        out[ik] = c._forces(float(kk), kk * M / B) @ c._required_upwash(float(kk), xc)
     return out
 
 
