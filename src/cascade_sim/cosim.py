@@ -34,7 +34,7 @@ from . import scenario as sc
 from .errors import CascadeSimError, ModelError
 from .fmu.errors import FMUError
 from .io_utils import printer, progress_bar
-from .march import Result
+from .march import Result, select_outputs
 from .rotor import Rotor
 from .statespace import rotor_statespace
 
@@ -316,8 +316,7 @@ def cosimulate(scen: sc.Scenario, fmu_path, comm_step: float | None = None, prog
         wanted = set(out_labels)
         if record is not None:   # the labels the glob patterns select (Result.select's matching)
             try:
-                wanted = set(Result(np.zeros(1), np.zeros((len(out_labels), 1)), out_labels)
-                             .select(list(record)).output_labels)
+                wanted = {out_labels[i] for i in select_outputs(out_labels, list(record))}
             except CascadeSimError:
                 wanted = set()
         q_set = set(q_rows)

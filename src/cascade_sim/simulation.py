@@ -20,7 +20,7 @@ from . import scenario as sc
 from .aero import make_source
 from .errors import ModelError
 from .io_utils import progress_bar
-from .march import LinearMarcher, MarchError, Result, _glob, make_marcher
+from .march import LinearMarcher, MarchError, Result, make_marcher, select_outputs
 from .rotor import Rotor
 from .statespace import DOF_NAME, aero_statespace, fit_rotor_aero, rotor_statespace
 from .validity import check_scenario
@@ -161,11 +161,9 @@ def _prescribed(scen: sc.Scenario, rotor: Rotor, fit) -> Result:
 def requested_outputs(scen: sc.Scenario, rotor: Rotor, labels: list[str]) -> list[int]:
     """Indices of the outputs a scenario needs: its ``[output] signals`` plus what the summary
     and the plots read (every blade's displacements, lift and moment), in the system's order."""
-    import fnmatch
-
     pats = list(scen.output.get("signals", ["*"])) + [f"blade_{DOF_NAME[d]}[*]" for d in rotor.dofs] + \
         ["lift[*]", "moment[*]"]
-    return [i for i, n in enumerate(labels) if any(fnmatch.fnmatchcase(n, _glob(p)) for p in pats)]
+    return select_outputs(labels, pats)
 
 
 def simulate(scen: sc.Scenario, quiet: bool = True, states: bool = False) -> Result:
