@@ -493,3 +493,15 @@ def test_ctrl_c_during_a_plot_leaves_no_temporary(tmp_path, monkeypatch):
                "--quiet"])
     assert rc == 130
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == ["old.tmp.png"]
+
+
+def test_aero_cli_k_grid_size_refused(capsys, tmp_path):
+    # a START:STOP:N grid above limits.MAX_K_POINTS is refused before np.linspace allocates it
+    # (1e12 points would be 8 TB); N at the limit still parses
+    from cascade_sim.api_run import parse_k
+    from cascade_sim.limits import MAX_K_POINTS
+
+    assert parse_k(f"0.1:1:{MAX_K_POINTS}").size == MAX_K_POINTS
+    rc = main(["aero", str(ROOT / "models" / "fan14_incompressible.toml"), "--out", str(tmp_path / "a.csv"),
+               "--k", "0.1:1:1000000000000", "--quiet"])
+    _one_line_error(capsys, rc, "", None, "--k")

@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
+from . import limits
 from .api import Log, PathLike, Result, _model, check_lags, load_scenario
 from .errors import AeroError, AnalysisError, ModelError
 
@@ -42,6 +43,9 @@ def parse_k(text: str | None) -> np.ndarray:
     try:
         if ":" in text:
             a, b, n = text.split(":")
+            if int(n) > limits.MAX_K_POINTS:   # refused before np.linspace allocates N values
+                raise AeroError(f"--k: {int(n)} reduced frequencies, more than the limit of "
+                                f"{limits.MAX_K_POINTS}, got {text!r}")
             k = np.linspace(float(a), float(b), int(n))
         else:
             k = np.array([float(v) for v in text.split(",")])

@@ -51,6 +51,8 @@ MAX_STEPS = 1_000_000
 MAX_MEMORY_GIB = 4.0
 #: the most velocities of a ``--sweep-velocity``
 MAX_SWEEP_POINTS = 5000
+#: the most reduced frequencies of an ``aero --k START:STOP:N`` grid (N is allocated as given)
+MAX_K_POINTS = 10000
 #: the longest output file stem and rotor name (bytes of UTF-8): room for suffixes in 255
 MAX_NAME_BYTES = 200
 
