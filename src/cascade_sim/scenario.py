@@ -453,17 +453,16 @@ def output_names(model: Model, rub: bool) -> list[str]:
 
 
 def _check_signals(patterns: list[str], model: Model, rub: bool, file: str) -> None:
-    import fnmatch
-
-    from .march import _glob
+    from .march import MarchError, select_outputs
 
     names = output_names(model, rub)
     for pat in patterns:
-        g = _glob(pat)
-        if not any(fnmatch.fnmatchcase(n, g) for n in names):
+        try:
+            select_outputs(names, [pat])
+        except MarchError:
             kinds = sorted({n.split("[")[0] + "[*]" for n in names})
             raise _err(f"value {pat!r} matches no output signal (expected globs over {', '.join(kinds)}, "
-                       "e.g. 'blade_h[*]', 'lift[0]')", file, "output.signals")
+                       "e.g. 'blade_h[*]', 'lift[0]')", file, "output.signals") from None
 
 
 def load_scenario(path: str | Path, **changes: Any) -> Scenario:
