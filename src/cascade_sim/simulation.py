@@ -77,14 +77,9 @@ def _signals(scen: sc.Scenario, rotor: Rotor, labels: list[str], T: NDArray) -> 
                 for c, sym in zip(coef, rotor.dof_symbols):
                     if c:
                         U[index[f"force_{sym}[{b}]"]] += c * f
-        elif d.kind in ("wakes", "distortion", "rotating_stall"):
-            w = sc.circumferential_gust(d, n, T)
-            for i in range(n):
-                U[index[f"gust_w[{i}]"]] += w[i]
-        elif d.kind == "gust":
-            w = sc.gust_signal(d, n, T, rotor.velocity)
-            for i in range(n):
-                U[index[f"gust_w[{i}]"]] += w[i]
+        elif d.kind in ("wakes", "distortion", "rotating_stall", "gust"):
+            w = sc.gust_signal(d, n, T, rotor.velocity) if d.kind == "gust" else sc.circumferential_gust(d, n, T)
+            U[[index[f"gust_w[{i}]"] for i in range(n)]] += w     # (n, n_t): one row per blade
     return U
 
 
