@@ -357,13 +357,6 @@ def _vg_k_grid(rotor, u_lo: float, u_hi: float, source=None) -> np.ndarray:
     return np.geomspace(lo, hi, 400)
 
 
-def _sweep_text(sweep_velocity) -> str | None:
-    """A sweep as ``START:STOP:STEP`` text (a sequence of velocities is kept as given)."""
-    if sweep_velocity is None or isinstance(sweep_velocity, str):
-        return sweep_velocity
-    return None
-
-
 def flutter(model, method: str = "pk", velocity: float | None = None,
             sweep_velocity: str | Sequence[float] | None = None, coordinates: str = "blade",
             fit_options: dict | None = None, source=None, verbose: bool = False) -> Result:
@@ -418,10 +411,9 @@ def flutter(model, method: str = "pk", velocity: float | None = None,
     if velocity is not None:
         limits.check_velocity(velocity, model, "--velocity: ")
         model = model.with_flow(velocity=velocity)
-    text = _sweep_text(sweep_velocity)
-    if text is not None:
-        check_sweep(text, model)
-        U = fl.parse_range(text)
+    if isinstance(sweep_velocity, str):   # START:STOP:STEP text; a sequence is taken as given
+        check_sweep(sweep_velocity, model)
+        U = fl.parse_range(sweep_velocity)
     elif sweep_velocity is not None:
         U = np.asarray(sweep_velocity, dtype=float)
         if U.ndim != 1 or U.size < 2 or not np.all(np.isfinite(U)) or np.any(np.diff(U) <= 0) or U[0] <= 0:
@@ -465,8 +457,8 @@ def flutter(model, method: str = "pk", velocity: float | None = None,
             say("k method: no neutral point on the k grid")
         at = fl.vg_at_velocity(analysis, analysis.flutter_velocity or rotor.velocity)
         if at is not None:
-            out["modes"] = at.to_dict()["modes"]
-            out["centroid"] = at.to_dict()["centroid"]
+            at_dict = at.to_dict()
+            out["modes"], out["centroid"] = at_dict["modes"], at_dict["centroid"]
 
         def plotter(d: Path) -> list[Path]:
             from .plots import vg_plots
