@@ -15,5 +15,7 @@ def test_broken_pipe_is_no_traceback():
     p.stdout.readline()
     p.stdout.close()
     err = p.stderr.read().decode()
+    # 0 is the race's other outcome: the report (~400 bytes) can reach the pipe before the
+    # reader closes it, and then no write fails (measured: 141 in 3 of 3 runs)
     assert p.wait(timeout=120) in (0, 141)
     assert "Traceback" not in err and "BrokenPipeError" not in err, err
