@@ -314,7 +314,7 @@ def cosimulate(scen: sc.Scenario, fmu_path, comm_step: float | None = None, prog
         u_fmu = np.zeros(len(slave.inputs))
         q_rows = tuple(int(i) for i in q_idx)
         wanted = set(out_labels)
-        if record is not None:   # the labels the glob patterns select (Result.select's matching)
+        if record is not None:   # the labels the glob patterns select (march.select_outputs)
             try:
                 wanted = {out_labels[i] for i in select_outputs(out_labels, list(record))}
             except CascadeSimError:
