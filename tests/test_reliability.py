@@ -340,6 +340,32 @@ def test_every_option_has_help_and_top_level_help_is_plain_text(capsys):
     assert "``" not in text and ":class:" not in text and "one line" in text
 
 
+def test_every_command_help_formats(capsys):
+    """``cascade-sim COMMAND --help`` prints its usage and exits 0 for every command.
+
+    argparse %-formats each help string; a bare '%' in one (e.g. "1 % of max |Q|") made
+    ``flutter --help`` and ``fit --help`` raise instead of printing (found by hand,
+    session 7). The check formats each command's help as the command line would."""
+    import argparse
+
+    parser = build_parser()
+    subs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    bad = {}
+    for name in subs.choices:
+        try:
+            with pytest.raises(SystemExit) as exc:
+                parser.parse_args([name, "--help"])
+            if exc.value.code != 0:
+                bad[name] = f"exit {exc.value.code}"
+        except (TypeError, ValueError, KeyError) as err:   # argparse's %-formatting failed
+            bad[name] = repr(err)
+        out = capsys.readouterr().out
+        if name not in bad and not out.startswith("usage: "):
+            bad[name] = "no usage line"
+    assert not bad, bad
+    assert len(subs.choices) >= 14
+
+
 # ------------------------------------------------------------------ results
 def _run_small(tmp_path, scenario_text: str, name: str, out: Path, extra=()) -> int:
     (tmp_path / "small.toml").write_text(SMALL_MODEL)

@@ -247,8 +247,9 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--coordinates", default="blade", choices=["blade", "travelling", "standing", "modal"],
                    help="formulation of the fixed-k problem (eq.18, 13, 26, 30)")
     f.add_argument("--fit-method", default="auto", choices=["auto", "poles", "roger", "roger-opt", "seed", "minimum-state"],
-                   help="rational fit for --method statespace (default auto: roger-opt when within 5 %%, "
-                        "1 %, complex poles per travelling wave otherwise)")
+                   help="rational fit for --method statespace (default auto: roger-opt when its motion "
+                        "fit is within 5× the tolerance, 5 %% at the default 1 %%; complex poles per "
+                        "travelling wave otherwise)")
     f.add_argument("--lags", type=int, default=4, help="lag states per fit for --method statespace")
     f.add_argument("--json", metavar="FILE", help="write the results as JSON (strict: null for no value)")
     f.add_argument("--plot", metavar="DIR", help="write PNG plots into this folder")
@@ -260,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="fitting method (default auto: roger-opt when its motion fit is within 5×--tol, "
                          "otherwise poles: complex poles per travelling wave, docs/compressible.md)")
     ft.add_argument("--tol", type=float, default=None,
-                    help="relative accuracy per wave of auto/poles fits (default 0.01: 1 % of each "
+                    help="relative accuracy per wave of auto/poles fits (default 0.01: 1 %% of each "
                          "coefficient's max |Q| over k); the fewest poles meeting it are used")
     ft.add_argument("--lags", type=int, default=4, help="lag roots (lag states for minimum-state), 1-24; default 4")
     ft.add_argument("--k-max", type=float, default=None,
