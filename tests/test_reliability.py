@@ -366,6 +366,51 @@ def test_every_command_help_formats(capsys):
     assert len(subs.choices) >= 14
 
 
+#: every command's most obvious mistaken use that argparse itself refuses: a missing
+#: positional or required option, or an option's value of the wrong type
+_MISTAKES = {
+    "flutter": ["flutter", "m.toml", "--velocity", "abc"],
+    "fit": ["fit", "m.toml", "--lags", "x"],
+    "aero": ["aero", "m.toml"],
+    "run": ["run"],
+    "mistune": ["mistune", "m.toml", "--target-damping", "abc"],
+    "montecarlo": ["montecarlo", "m.toml", "--rms", "0.01", "--samples", "1.5"],
+    "export-fmu": ["export-fmu", "m.toml", "-o", "x.fmu", "--step", "abc"],
+    "cosim": ["cosim", "s.toml"],
+    "campbell": ["campbell", "m.toml", "--engine-orders", "1,x"],
+    "modes": ["modes", "m.toml", "--seed", "x"],
+    "response": ["response", "m.toml", "--engine-order", "x"],
+    "map": ["map", "m.toml", "--speeds", "1:2:3", "--flow", "1:2:3", "--batch", "x"],
+    "verify": ["verify", "--case"],
+    "demo": ["demo", "--out"],
+}
+
+
+@pytest.mark.parametrize("argv", [v for v in _MISTAKES.values()]
+                         + [[c] for c in _MISTAKES if c not in ("verify", "demo")]
+                         + [[], ["nosuchcommand"], ["verify", "extra"]],
+                         ids=lambda a: " ".join(a) or "(none)")
+def test_command_line_mistake_is_one_line_exit_2(capsys, argv):
+    """A mistaken command line (argparse's own refusals) is one line and exit 2, as every
+    other error: argparse printed its whole usage block first (up to 11 lines for
+    ``montecarlo``, found by hand, session 7), so the error was the last of many lines."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    err = capsys.readouterr().err
+    assert exc.value.code == 2, err
+    assert len(err.strip().splitlines()) == 1, err
+    command = argv[0] if argv and argv[0] in _MISTAKES and argv != ["verify", "extra"] else ""
+    assert err.startswith("cascade-sim: error: " + (f"{command}: " if command else "")), err
+    assert "--help' lists the options" in err and "usage:" not in err and "Traceback" not in err
+
+
+def test_every_command_has_a_mistake_case():
+    import argparse
+
+    subs = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(subs.choices) == set(_MISTAKES)
+
+
 # ------------------------------------------------------------------ results
 def _run_small(tmp_path, scenario_text: str, name: str, out: Path, extra=()) -> int:
     (tmp_path / "small.toml").write_text(SMALL_MODEL)

@@ -219,6 +219,33 @@ def _whole_number(text: str) -> int:
     return int(v)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its errors as one line, like every other error of the command.
+
+    argparse prints the whole usage block before ``prog: error: ...`` (up to 11 lines for
+    ``montecarlo``); here a mistaken command line (a missing positional, an option's value of
+    the wrong type, an unknown choice) is the one line ``cascade-sim: error: COMMAND: ...``
+    naming where the options are listed, exit 2.  The sub-command parsers are of this class
+    too (``add_subparsers`` makes them of the parent's class)."""
+
+    def error(self, message: str):
+        """Print ``message`` as one line on stderr and exit 2 (argparse's hook).
+
+        Parameters
+        ----------
+        message : str
+            argparse's description of the mistake.
+
+        Returns
+        -------
+        NoReturn
+            Raises SystemExit(2).
+        """
+        command = self.prog.removeprefix("cascade-sim").strip()
+        where = f"{command}: " if command else ""
+        self.exit(2, f"cascade-sim: error: {where}{message} ('{self.prog} --help' lists the options)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``cascade-sim`` argument parser, one sub-command per analysis.
 
@@ -230,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    p = argparse.ArgumentParser(prog="cascade-sim", description=DESCRIPTION,
+    p = _Parser(prog="cascade-sim", description=DESCRIPTION,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"cascade-sim {__version__}",
                    help="print the version and exit")
