@@ -404,6 +404,22 @@ def test_command_line_mistake_is_one_line_exit_2(capsys, argv):
     assert "--help' lists the options" in err and "usage:" not in err and "Traceback" not in err
 
 
+@pytest.mark.parametrize("bad", ["missing", "misspelt"])
+def test_demo_refuses_a_bad_scenario_before_any_work(tmp_path, capsys, bad):
+    """``demo --scenarios`` with a missing or misspelt scenario file ran the whole flutter
+    analysis, the table and the fit (writing their files) and only then refused the scenario
+    (found by hand, session 7); now the scenarios are read first."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    scen = tmp_path / "impact.toml"
+    if bad == "misspelt":
+        scen.write_text(_sub(IMPACT, r"^duration = 0.004", "duraton = 0.004"))
+    out = tmp_path / "out"
+    rc = main(["demo", str(tmp_path / "small.toml"), "--out", str(out), "--quiet", "--scenarios", str(scen)])
+    _one_line_error(capsys, rc, "impact.toml", "scenario.duraton" if bad == "misspelt" else None,
+                    "unknown key" if bad == "misspelt" else "cannot read scenario file")
+    assert not out.exists() or not any(out.iterdir()), sorted(p.name for p in out.iterdir())
+
+
 def test_every_command_has_a_mistake_case():
     import argparse
 

@@ -183,17 +183,20 @@ def run_demo(model_path: str, out_dir: str, quiet: bool = False, scenarios: Sequ
     quiet : bool
         Print nothing.
     scenarios : sequence of str
-        Scenario TOML files to run after.
+        Scenario TOML files to run after (each read and checked before any work).
 
     Returns
     -------
     None
     """
     from ..config import load_model
+    from ..timedomain.scenario import load_scenario
 
     say = printer(quiet)
     out = Path(out_dir)
     model = load_model(model_path)
+    for scen in scenarios:  # a bad scenario file is refused before the flutter analysis, not after it
+        load_scenario(scen)
     u = model.flow.velocity
     sweep = f"{0.1 * u:.6g}:{1.6 * u:.6g}:{0.05 * u:.6g}"
     run_flutter(model_path, "fixed-k", json_path=str(out / "eigenvalues_fixed_k.json"), plot_dir=str(out),
