@@ -420,6 +420,46 @@ def test_demo_refuses_a_bad_scenario_before_any_work(tmp_path, capsys, bad):
     assert not out.exists() or not any(out.iterdir()), sorted(p.name for p in out.iterdir())
 
 
+@pytest.mark.parametrize("option, value, fragment", [("--step", "-1", "--step: value -1"),
+                                                      ("--step", "nan", "--step: value nan is not finite")])
+def test_export_fmu_step_refused_with_its_option_before_the_fit(tmp_path, capsys, monkeypatch, option, value,
+                                                                 fragment):
+    """``export-fmu --step -1`` fitted the aerodynamics and then said "step must be positive
+    and finite" without naming the option; the API's ``step="abc"`` raised float()'s bare
+    ValueError (found by hand, session 7).  Now both are checked before any work."""
+    import cascade_sim.fmu.rotor as fmu_rotor
+
+    def no_fit(*a, **k):
+        raise AssertionError("the fit ran before the step was checked")
+
+    monkeypatch.setattr(fmu_rotor, "fit_rotor_aero", no_fit)
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    rc = main(["export-fmu", str(tmp_path / "small.toml"), "-o", str(tmp_path / "x.fmu"), option, value, "--quiet"])
+    _one_line_error(capsys, rc, "", None, fragment)
+    assert not (tmp_path / "x.fmu").exists()
+
+
+def test_api_wrong_types_are_type_errors_naming_the_parameter(tmp_path, monkeypatch):
+    """reliability.md: a bad type is an InputTypeError (a TypeError) naming the parameter.
+    ``cs.export_fmu(step="abc")`` raised float()'s ValueError, ``cs.fit(tol="x")`` an
+    OptionError (a ValueError), ``cs.export_fmu(fmi="4.0")`` only after the fit."""
+    import cascade_sim as cs
+    import cascade_sim.fmu.rotor as fmu_rotor
+    from cascade_sim.errors import InputTypeError, OptionError
+
+    monkeypatch.setattr(fmu_rotor, "fit_rotor_aero", lambda *a, **k: pytest.fail("fit before the check"))
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    model = str(tmp_path / "small.toml")
+    with pytest.raises(InputTypeError, match="--step"):
+        cs.export_fmu(model, tmp_path / "x.fmu", step="abc")
+    with pytest.raises(OptionError, match="--fmi"):
+        cs.export_fmu(model, tmp_path / "x.fmu", fmi="4.0")
+    with pytest.raises(InputTypeError, match="--tol"):
+        cs.fit(model, tol="x")
+    with pytest.raises(OptionError, match="--tol"):
+        cs.fit(model, tol=2.0)
+
+
 def test_every_command_has_a_mistake_case():
     import argparse
 

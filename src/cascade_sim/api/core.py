@@ -625,10 +625,10 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         except CascadeSimError as exc:
             raise OptionError(f"--k-max: {str(exc).split('] ', 1)[-1]}") from None
     check_lags(lags)
+    tol = limits.check_number(tol, "--tol", 0.0, 1.0, "(a relative accuracy: 0.01 for 1 %)", low_open=True,
+                              high_open=True, none=True)
     rotor = Rotor.from_model(model)
     source = make_source(model) if source is None else source
-    if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and 0 < tol < 1):
-        raise OptionError(f"--tol: expected a relative accuracy in (0, 1), got {tol!r}")
     rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise,
                         tol=tol)
     rep = rf.report()

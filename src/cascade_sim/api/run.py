@@ -330,6 +330,9 @@ def export_fmu(model, path: PathLike, fmi: str = "2.0", step: float | None = Non
     from ..fmu.rotor import CROSSCHECK_STEPS, VELOCITY, export_rotor_fmu
 
     check_lags(lags)
+    if fmi not in ("2.0", "3.0"):  # checked here, before the fit, as the step
+        raise OptionError(f"--fmi: expected '2.0' or '3.0', got {fmi!r}")
+    step = limits.check_number(step, "--step", 0.0, low_open=True, unit="s", none=True)
     model, label = as_model(model)
     say = Log(verbose)
     written = export_rotor_fmu(model, path, fmi, step=step, method=method, lags=lags)
