@@ -618,7 +618,8 @@ def flutter_map(model, rpm: ArrayLike, flow: ArrayLike, flow_kind: str = "coeffi
     if aero not in ("tables", "auto", "operator", "incompressible"):
         raise AnalysisError(f"aero must be 'tables', 'auto', 'operator' or 'incompressible', got {aero!r}")
     if not (np.isfinite(mach_threshold) and mach_threshold >= 0):
-        raise AnalysisError(f"mach_threshold must be >= 0, got {mach_threshold!r}")
+        raise AnalysisError(f"--mach-threshold: expected a number >= 0 (the largest Mach-interpolation "
+                            f"error accepted), got {mach_threshold!r}")
     rpm = np.atleast_1d(np.asarray(rpm, dtype=float))
     flow = np.atleast_1d(np.asarray(flow, dtype=float))
     for name, v in (("rpm", rpm), ("flow", flow)):

@@ -229,7 +229,7 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
         say(f"best ψ = {design.psi:.5g} reached by {starts_info['reached_best']} of {starts_info['starts']} starts "
             f"({starts_info['feasible_starts']} feasible)")
     if scatter_rms is not None:
-        levels = np.linspace(0.0, check_rms(scatter_rms, "scatter_rms"), 5)
+        levels = np.linspace(0.0, check_rms(scatter_rms, "--scatter-rms"), 5)
         designs = {pattern: design}
         if alt is not None and pattern != "alternate":
             designs["alternate"] = alt
@@ -321,7 +321,7 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
 
     say = Log(verbose)
     limits.check_number(rms, "--rms")
-    rms = check_rms(rms)
+    rms = check_rms(rms, "--rms")
     samples = limits.check_number(samples, "--samples", integer=True)
     check_count(samples, "--samples", "the number of Monte Carlo samples")
     seed = limits.check_seed(seed)
@@ -351,7 +351,8 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
         eps0, dlt0 = (a, np.zeros(N)) if kind != "stiffness" else (np.zeros(N), a)
     elif pattern == "measured":
         if measured_file is None:
-            raise AnalysisError("pattern = 'measured' needs measured_file (one blade frequency or mass a line)")
+            raise AnalysisError("--pattern measured needs --measured FILE (API: measured_file=; one blade "
+                                "frequency or mass a line)")
         eps0, dlt0 = mt.measured_pattern(measured_file, measured_quantity,
                                          applies_to="mass" if kind == "mass" else "stiffness")
         if eps0.size != N:
