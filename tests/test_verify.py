@@ -134,6 +134,14 @@ def test_bad_input_exits_2(tmp_path, capsys):
     assert "--out" in capsys.readouterr().err
 
 
+def test_chosen_cases_are_not_announced_as_the_full_report(tmp_path, capsys):
+    """``verify --case hp1`` announced "(full: this takes minutes)" for one 0.1 s case (found
+    by hand, session 7): the header says what was chosen."""
+    assert main(["verify", "--out", str(tmp_path / "v"), "--case", "hp1"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == "cascade-sim verify: 1 cases (chosen with --case)", first
+
+
 def test_registry_covers_the_issue_and_quick_subset():
     # every group of the issue has a case; the slow ones are outside --quick; sources present
     CASES = load_cases()

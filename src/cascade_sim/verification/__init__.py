@@ -143,7 +143,8 @@ def verify(out: str | os.PathLike = "out/verify", quick: bool = False, cases: Se
     folder = Path(out)
     chosen = select_cases(cases, quick)
     say = printer(not verbose)
-    say(f"cascade-sim verify: {len(chosen)} cases ({'quick' if quick else 'full: this takes minutes'})")
+    kind = "chosen with --case" if cases else "quick" if quick else "full: this takes minutes"
+    say(f"cascade-sim verify: {len(chosen)} cases ({kind})")
     figdir = folder / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     _remove_previous_figures(folder)
