@@ -142,6 +142,20 @@ def test_chosen_cases_are_not_announced_as_the_full_report(tmp_path, capsys):
     assert first == "cascade-sim verify: 1 cases (chosen with --case)", first
 
 
+def test_docs_table_names_every_case_and_marks_the_full_ones():
+    """docs/verify.md's table of cases is the reader's list: it lacked statespace_vs_data and
+    runup_speed_fits and called compressible_time_domain "not available" (session 7)."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "verify.md").read_text()
+    table = text.split("## What each case gives", 1)[1].split("\n## ", 1)[0]
+    assert "not available in this build\" until" not in table
+    for c in load_cases().values():
+        assert f"`{c.name}`" in table, c.name
+        cell = table.split(f"`{c.name}`", 1)[1][:12]
+        assert ("*full*" in cell) == (not c.quick), (c.name, cell)
+
+
 def test_registry_covers_the_issue_and_quick_subset():
     # every group of the issue has a case; the slow ones are outside --quick; sources present
     CASES = load_cases()
