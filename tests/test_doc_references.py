@@ -48,3 +48,27 @@ def test_quoted_paths_and_names_exist(page):
             missing.append(path)
     missing += [m.group(1) for m in _NAME.finditer(text) if not _resolves(m.group(1))]
     assert not missing, missing
+
+
+def test_design_module_table_names_every_module():
+    """docs/design.md's module table is where a reader looks a module up: its ``rfa/`` row
+    named four families without ``poles`` (the compressible one, ``auto``'s fallback) and
+    its ``timedomain/`` row had no blade loss, surge or LPV march (session 7).  Every
+    top-level module and sub-package has a row, and the rows that list their modules
+    (:data:`ENUMERATED`) name every one."""
+    text = (ROOT / "docs" / "design.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| `")]
+    pkg = ROOT / "src" / "cascade_sim"
+    missing = [p.name for p in sorted(pkg.glob("*.py")) if p.name != "__init__.py"
+               and not any(f"`{p.name}`" in r for r in rows)]
+    missing += [f"{d.name}/" for d in sorted(pkg.iterdir()) if (d / "__init__.py").exists()
+                and not any(f"`{d.name}/`" in r for r in rows)]
+    for sub in ENUMERATED:
+        row = next(r for r in rows if r.startswith(f"| `{sub}/`"))
+        missing += [f"{sub}/{p.name}" for p in sorted((pkg / sub).glob("*.py"))
+                    if not p.name.startswith("__") and f"`{p.stem}`" not in row]
+    assert not missing, missing
+
+
+#: the sub-packages whose design.md row lists its modules by name
+ENUMERATED = ("cli", "api", "stability", "timedomain", "rfa", "plots")
