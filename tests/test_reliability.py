@@ -476,6 +476,21 @@ def test_bad_option_value_names_the_option(tmp_path, capsys, argv, fragment):
     _one_line_error(capsys, rc, "", None, fragment)
 
 
+@pytest.mark.parametrize("old, new, key, fragment", [
+    ("mass = [4.46544", "mass = [-4.46544", "stations.mass", "value -4.46544 must be > 0"),
+    ("semi_chord = [", "semi_chord = [-", "stations.semi_chord", "must be > 0"),
+])
+def test_bad_station_value_is_shown_as_written(shipped, capsys, old, new, key, fragment):
+    """A negative station mass was reported as ``value np.float64(-4.46544)`` (numpy 2's repr
+    of the element; found by hand, session 7): the value is shown as the file has it."""
+    path = shipped / "models" / "fan_blade_beam.toml"
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+    err = _one_line_error(capsys, main(["campbell", str(path)]), "fan_blade_beam.toml", key, fragment)
+    assert "np." not in err and "float64" not in err
+
+
 def test_every_command_has_a_mistake_case():
     import argparse
 

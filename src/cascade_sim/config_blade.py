@@ -109,7 +109,7 @@ def parse_stations(data: dict, kind: str, file: str, base_dir: Path | None) -> d
                     file, "stations.radius")
     for key in ("semi_chord", "mass", "torsional_inertia", "EI", "GJ", "velocity", "density", "gap_chord"):
         if key in out and np.any(out[key] <= 0):
-            raise model_error(f"value {out[key][out[key] <= 0][0]!r} must be > 0", file, f"stations.{key}")
+            raise model_error(f"value {float(out[key][out[key] <= 0][0])!r} must be > 0", file, f"stations.{key}")
     for key, a in out.items():  # the physical ranges (limits.RANGES), naming the column and the value
         if f"stations.{key}" in limits.RANGES:
             bad = [x for x in a if not limits.RANGES[f"stations.{key}"][0] <= x <= limits.RANGES[f"stations.{key}"][1]]
@@ -130,7 +130,7 @@ def parse_stations(data: dict, kind: str, file: str, base_dir: Path | None) -> d
     if "mach" in out:
         m = out["mach"]
         if np.any(m < 0):
-            raise model_error(f"value {m[m < 0][0]!r} must be >= 0 (the relative Mach number)", file, "stations.mach")
+            raise model_error(f"value {float(m[m < 0][0])!r} must be >= 0 (the relative Mach number)", file, "stations.mach")
         for x in m:
             limits.check_mach_band(float(x), file=file, key="stations.mach")
     return out

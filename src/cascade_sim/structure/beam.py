@@ -77,7 +77,7 @@ class BeamStations:
         for name in ("semi_chord", "mass", "torsional_inertia", "EI", "GJ"):
             v = getattr(self, name)
             if np.any(v <= 0):
-                raise ModelError(f"station column {name!r} must be > 0, got {v[v <= 0][0]!r}",
+                raise ModelError(f"station column {name!r} must be > 0, got {float(v[v <= 0][0])!r}",
                                  key=f"stations.{name}")
         s = self.mass * self.static_unbalance * self.semi_chord
         if np.any(self.mass * self.torsional_inertia <= s * s):
