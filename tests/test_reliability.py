@@ -491,6 +491,18 @@ def test_bad_station_value_is_shown_as_written(shipped, capsys, old, new, key, f
     assert "np." not in err and "float64" not in err
 
 
+@pytest.mark.parametrize("method", ["pk", "fixed-k"])
+def test_api_flutter_refuses_unknown_coordinates_for_every_method(tmp_path, method):
+    """``cs.flutter(model, method="pk", coordinates="x")`` ran and ignored the typo (only
+    fixed-k checked it; found by hand, session 7)."""
+    import cascade_sim as cs
+    from cascade_sim.errors import OptionError
+
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    with pytest.raises(OptionError, match="--coordinates: expected one of blade, travelling"):
+        cs.flutter(str(tmp_path / "small.toml"), method=method, coordinates="travelling-wave")
+
+
 def test_every_command_has_a_mistake_case():
     import argparse
 

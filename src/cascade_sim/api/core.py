@@ -452,6 +452,8 @@ def flutter(model, method: str = "pk", velocity: float | None = None,
         A method that does not apply, a velocity or sweep out of the model's range.
     """
     model, label = as_model(model)
+    if coordinates not in fl.COORDINATES:  # for every method (only fixed-k uses them; a typo is not ignored)
+        raise OptionError(f"--coordinates: expected one of {', '.join(fl.COORDINATES)}, got {coordinates!r}")
     velocity = limits.check_number(velocity, "--velocity", unit="m/s", none=True)
     if velocity is not None:
         limits.check_velocity(velocity, model, "--velocity: ")
