@@ -461,19 +461,20 @@ def test_api_wrong_types_are_type_errors_naming_the_parameter(tmp_path, monkeypa
 
 
 @pytest.mark.parametrize("argv, fragment", [
-    (["montecarlo", "{small}", "--rms", "-0.01", "--samples", "10", "--serial"], "--rms = -0.01"),
+    (["montecarlo", "{small}", "--rms", "-0.01", "--samples", "10", "--serial"], "--rms: value -0.01: expected a finite number >= 0"),
     (["montecarlo", "{small}", "--rms", "0.01", "--samples", "10", "--serial", "--pattern", "measured"],
-     "--pattern measured needs --measured FILE"),
+     "--measured: --pattern measured needs the file"),
     (["map", str(ROOT / "models" / "fan_blade_speeds.toml"), "--speeds", "1500:3800:2", "--flow", "0.3:0.9:2",
       "--mach-threshold", "-1"], "--mach-threshold: expected a number >= 0"),
 ])
 def test_bad_option_value_names_the_option(tmp_path, capsys, argv, fragment):
     """The README: "a bad value is one line naming ... the option".  These three named the
     API's parameter instead (``rms = -0.01``, ``needs measured_file``, ``mach_threshold must
-    be >= 0``; found by hand, session 7)."""
+    be >= 0``; found by hand, session 7); now as every other, ``--OPTION: ...``."""
     (tmp_path / "small.toml").write_text(SMALL_MODEL)
     rc = main([a.replace("{small}", str(tmp_path / "small.toml")) for a in argv])
-    _one_line_error(capsys, rc, "", None, fragment)
+    err = _one_line_error(capsys, rc, "", None, fragment)
+    assert re.match(r"cascade-sim: error: --[a-z-]+: ", err), err   # test_fuzz's form of an option's error
 
 
 @pytest.mark.parametrize("old, new, key, fragment", [

@@ -351,8 +351,8 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
         eps0, dlt0 = (a, np.zeros(N)) if kind != "stiffness" else (np.zeros(N), a)
     elif pattern == "measured":
         if measured_file is None:
-            raise AnalysisError("--pattern measured needs --measured FILE (API: measured_file=; one blade "
-                                "frequency or mass a line)")
+            raise AnalysisError("--measured: --pattern measured needs the file of measured blade values "
+                                "(API: measured_file=; one blade frequency or mass a line)")
         eps0, dlt0 = mt.measured_pattern(measured_file, measured_quantity,
                                          applies_to="mass" if kind == "mass" else "stiffness")
         if eps0.size != N:

@@ -24,9 +24,9 @@ def check_rms(rms: float, name: str = "rms") -> float:
     try:
         r = float(rms)
     except (TypeError, ValueError):
-        raise AnalysisError(f"{name} = {rms!r}: expected a finite number >= 0 (a fraction, 0.01 for 1 %)") from None
+        raise AnalysisError(f"{name}: value {rms!r}: expected a finite number >= 0 (a fraction, 0.01 for 1 %)") from None
     if not math.isfinite(r) or r < 0:
-        raise AnalysisError(f"{name} = {rms!r}: expected a finite number >= 0 (a fraction, 0.01 for 1 %)")
+        raise AnalysisError(f"{name}: value {rms!r}: expected a finite number >= 0 (a fraction, 0.01 for 1 %)")
     return r
 
 
