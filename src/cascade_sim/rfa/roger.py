@@ -23,6 +23,7 @@ import inspect
 import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg, optimize
+from scipy.linalg import lapack
 
 from .linear import PROPER, REGULAR, STRICT, Opts, poly_basis, stack
 
@@ -172,6 +173,169 @@ def residual_jacobian(p: NDArray, groups: list[tuple[int, NDArray, NDArray, Opts
     return np.concatenate(rs), np.concatenate(Js, axis=1).T
 
 
+def group_normal(p: NDArray, Y: NDArray, Q0: NDArray, ctype: int, gamma: NDArray, sw: NDArray,
+                 o: Opts) -> tuple[float, NDArray, NDArray]:
+    r"""The normal-equation form of :func:`group_residual_jacobian`: ‖r‖², JᵀJ and Jᵀr.
+
+    For a group without γ-dependent data, J_l = v_l θ_lᵀ − w_l s_lᵀ (module docstring) with
+    v_l = (I − P)d_l ⊥ range X, w_l = (X⁺)ᵀe_l ∈ range X, s_l = d_lᵀr and r ⊥ range X, so the
+    cross terms vanish and, with V = (I − P)D, Θ the lag rows of θ, S = DᵀR (= VᵀR) and
+    WᵀW = (R₂₂ᵀR₂₂)⁻¹ (R₂₂ the lag block of X's triangular factor, its Q orthonormal),
+
+        JᵀJ = (VᵀV) ∘ (ΘΘᵀ) + (WᵀW) ∘ (SSᵀ),   (Jᵀr)_l = Σ_e Θ_le S_le,
+
+    all n × n: nothing of the length 2 n_k n_e of r is formed.  A strictly proper group exact
+    at k = 0 goes through :func:`group_residual_jacobian`.
+
+    Parameters
+    ----------
+    p, Y, Q0, ctype, gamma, sw, o
+        As :func:`group_residual_jacobian`.
+
+    Returns
+    -------
+    cost : float
+        ‖r‖².
+    G : (n_lag, n_lag)
+        JᵀJ.
+    g : (n_lag,)
+        Jᵀr.
+    """
+    return residual_normal(prepare_groups(p, [(ctype, Y, Q0, o)], sw), gamma)
+
+
+def prepare_groups(p: NDArray, groups: list[tuple[int, NDArray, NDArray, Opts]],
+                   sw: NDArray) -> list[tuple]:
+    """The parts of each group of :func:`compress_groups` that do not depend on γ (the weighted
+    polynomial columns and data), for :func:`residual_normal`.
+
+    Parameters
+    ----------
+    p : (n_k,) complex
+        jk.
+    groups : list of (ctype, Y, Q0, options)
+        As returned by :func:`compress_groups`.
+    sw : (n_k,) float
+        √weights.
+
+    Returns
+    -------
+    list of tuple
+        One entry per group: ``("vp", p, args, sw2, Pr, Yr, n_poly, strict)`` (the weighted
+        polynomial columns Pr and data Yr stacked real, sw2 the √weights of the stacked rows),
+        or ``("full", p, args)`` for a strictly proper group exact at k = 0; ``args`` are
+        (Y, Q0, ctype, sw, o) of :func:`group_residual_jacobian`.
+    """
+    out = []
+    for t, Y, Q0, o in groups:
+        args = (Y, Q0, t, sw, o)
+        if t == STRICT and o.exact_k0:
+            out.append(("full", p, args))
+            continue
+        polys, _ = poly_basis(p, t, o)
+        Pr = stack(np.column_stack(polys), sw) if polys else np.zeros((2 * p.size, 0))
+        Yr = stack(Y - Q0[None, :] if o.exact_k0 else Y, sw)
+        out.append(("vp", p, args, np.concatenate([sw, sw])[:, None], Pr, Yr, len(polys),
+                    t == STRICT))
+    return out
+
+
+def _explicit_normal(p: NDArray, args: tuple, gamma: NDArray) -> tuple[float, NDArray, NDArray]:
+    """‖r‖², JᵀJ, Jᵀr from the explicit residual and Jacobian of :func:`group_residual_jacobian`."""
+    Y, Q0, t, sw, o = args
+    r, J = group_residual_jacobian(p, Y, Q0, t, gamma, sw, o)
+    Jf = J.reshape(gamma.size, -1)
+    return float(np.vdot(r, r)), Jf @ Jf.T, Jf @ r.ravel()
+
+
+_GEQRF, _ORGQR, _TRTRS, _POTRF = (getattr(lapack, f"d{n}") for n in ("geqrf", "orgqr", "trtrs", "potrf"))
+
+
+def residual_normal(prepared: list[tuple], gamma: NDArray) -> tuple[float, NDArray, NDArray]:
+    """‖r‖², JᵀJ and Jᵀr of :func:`residual_jacobian` (the groups summed; :func:`group_normal`),
+    for the groups of :func:`prepare_groups` (LAPACK called directly: these are small matrices
+    and the wrappers' checks cost more than the factorisations)."""
+    n = gamma.size
+    cost, G, g = 0.0, np.zeros((n, n)), np.zeros(n)
+    for grp in prepared:
+        if grp[0] == "full" or n == 0:
+            c, Gg, gg = _explicit_normal(grp[1], grp[2], gamma)
+            cost, G, g = cost + c, G + Gg, g + gg
+            continue
+        _, p, args, sw2, Pr, Yr, n_poly, strict = grp
+        den = p[:, None] + gamma[None, :]
+        phi = p[:, None] / den
+        dphi = -gamma[None, :] * p[:, None] / den ** 2
+        lagb = phi - 1.0 if strict else phi
+        Xr = np.concatenate([Pr, np.concatenate([lagb.real, lagb.imag]) * sw2], axis=1)
+        qr, tau, _, info = _GEQRF(Xr)
+        Qm, _, info2 = _ORGQR(qr, tau)
+        R22 = np.triu(qr[n_poly:n_poly + n, n_poly:n_poly + n])
+        qty = Qm.T @ Yr
+        theta, info3 = _TRTRS(R22, qty[n_poly:])
+        Ri, info4 = _TRTRS(R22, np.eye(n))
+        if info or info2 or info3 or info4:        # a singular lag block: the general path
+            c, Gg, gg = _explicit_normal(p, args, gamma)
+            cost, G, g = cost + c, G + Gg, g + gg
+            continue
+        r = Qm @ qty - Yr
+        D = np.concatenate([dphi.real, dphi.imag]) * sw2
+        V = D - Qm @ (Qm.T @ D)
+        S = D.T @ r
+        cost += float(np.vdot(r, r))
+        G += (V.T @ V) * (theta @ theta.T) + (Ri @ Ri.T) * (S @ S.T)
+        g += (theta * S).sum(axis=1)
+    return cost, G, g
+
+
+def normal_rows(cost: float, G: NDArray, g: NDArray) -> tuple[NDArray, NDArray]:
+    r"""A residual r̃ (n + 1,) and Jacobian J̃ (n + 1, n) with the given normal equations and cost.
+
+    The upper Cholesky factor R of the (n + 1)-square Gram matrix of [J r],
+
+        RᵀR = [[JᵀJ, Jᵀr], [rᵀJ, ‖r‖²]],   J̃ = R[:, :n],   r̃ = R[:, n],
+
+    is the triangular factor of the QR of [J r] (up to row signs), so J̃ᵀJ̃ = JᵀJ, J̃ᵀr̃ = Jᵀr
+    and ‖r̃‖² = ‖r‖²; scipy's ``trf`` step (the SVD of the scaled Jacobian, the predicted and
+    actual reductions, the gradient and its tests) depends on r and J only through these, so
+    its iterates are those of the full problem (to rounding) at n + 1 rows instead of M.  If
+    the Gram matrix is not numerically positive definite (r in the span of J, or J rank
+    deficient), the factor is J̃ = Λ^½Uᵀ from the eigen-decomposition G = UΛUᵀ, r̃ its least-
+    squares part Λ^{-½}Uᵀg with the remainder √(‖r‖² − ‖·‖²) in the last row.
+
+    Parameters
+    ----------
+    cost : float
+        ‖r‖².
+    G : (n, n)
+        JᵀJ.
+    g : (n,)
+        Jᵀr.
+
+    Returns
+    -------
+    r_rows : (n + 1,)
+    J_rows : (n + 1, n)
+    """
+    n = g.size
+    A = np.empty((n + 1, n + 1))
+    A[:n, :n], A[:n, n], A[n, :n], A[n, n] = G, g, g, cost
+    R, info = _POTRF(A, lower=0)
+    if info == 0:
+        R = np.triu(R)
+        return R[:, n].copy(), R[:, :n].copy()
+    else:
+        lam, U = np.linalg.eigh(G)
+        lam = np.maximum(lam, 0.0)
+        big = lam > lam.max(initial=0.0) * 1e-15
+        Jt = np.zeros((n + 1, n))
+        Jt[:n] = np.sqrt(lam)[:, None] * U.T
+        rt = np.zeros(n + 1)
+        rt[:n][big] = (U.T @ g)[big] / np.sqrt(lam[big])
+        rt[n] = np.sqrt(max(cost - float(rt @ rt), 0.0))
+        return rt, Jt
+
+
 @functools.lru_cache(maxsize=None)
 def _pairs(n: int) -> tuple[NDArray, NDArray, NDArray]:
     """``np.triu_indices(n, 1)`` and the row numbers of the pairs (cached, read-only)."""
@@ -192,6 +356,14 @@ def _penalty(x: NDArray) -> tuple[NDArray, NDArray]:
     Jp[rows, i] = g
     Jp[rows, j] = -g
     return pen, Jp
+
+
+def _with_penalty(normal: tuple[float, NDArray, NDArray], pen: NDArray,
+                  Jp: NDArray) -> tuple[float, NDArray, NDArray]:
+    """The normal-equation form (cost, JᵀJ, Jᵀr) of the residual with the penalty rows ``pen``
+    (Jacobian ``Jp``) appended."""
+    cost, G, g = normal
+    return cost + float(pen @ pen), G + Jp.T @ Jp, g + Jp.T @ pen
 
 
 def _separated_basis(n: int, split: int) -> NDArray[np.float64]:
@@ -288,6 +460,7 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
     tried = []
     nfev_total = 0
     groups = compress_groups(p, Y, Q0, ctypes, sw, o)
+    prepared = prepare_groups(p, groups, sw)
     found: list[tuple[NDArray, float]] = []          # the starts' optima (sorted log γ, cost)
     n = starts[0][1].size if starts else 0
     c = float(np.log(MIN_ROOT_RATIO))
@@ -306,13 +479,10 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
         # keep the roots at least a factor MIN_ROOT_RATIO apart: two coalescing roots fit
         # nothing better but come with huge cancelling amplitudes and a nearly defective
         # state matrix (seen on a cascade's gust column: 3.756453 and 3.756466, ±1.8e7)
-        r, J = residual_jacobian(p, groups, np.exp(x), sw)
-        pen, Jp = _penalty(x)
-        return np.concatenate([r, pen]), np.concatenate([J, Jp])
+        return _with_penalty(residual_normal(prepared, np.exp(x)), *_penalty(x))
 
     def f_cost(x):
-        r, _ = f_direct(x)
-        return float(r @ r)
+        return f_direct(x)[0]
 
     joined: list = [None]
     contact: dict = {"on": False, "x": None, "box": False, "out": None}
@@ -333,7 +503,7 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
                 raise StopIteration
 
     def lsq(fun, x0, lb, ub, nfev, to_x=None, join=True, tol=FINAL_TOL):
-        get = cached(fun)
+        get = cached(lambda x: normal_rows(*fun(x)))   # n + 1 rows with the same normal equations
         kw = {}
         if _HAS_CALLBACK and join:
             kw["callback"] = lambda intermediate_result: watch(
@@ -353,8 +523,8 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
         def fun(z):
             # the penalty of F (zero for the pairs a gap bound holds apart; it keeps the one
             # pair between the two groups, and any roots that cross, apart as in F)
-            r, J = f_direct(M @ z)
-            return r, J @ M
+            cost, G, g = f_direct(M @ z)
+            return cost, M.T @ G @ M, M.T @ g
         z0 = np.linalg.solve(M, xs)
         gaps = np.ones(n, bool)                      # which z are gaps (the rest: x_0, x_{n-1})
         gaps[0] = False
@@ -432,9 +602,7 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
             continue
 
         def f_act(y, act=act):
-            r, J = residual_jacobian(p, groups, np.exp(y), sw)
-            pen, Jp = _active_penalty(y, act)
-            return np.concatenate([r, pen]), np.concatenate([J, Jp])
+            return _with_penalty(residual_normal(prepared, np.exp(y)), *_active_penalty(y, act))
         res = lsq(f_act, x, np.full(n, lo), np.full(n, hi), budget, join=False)
         y = res.x
         if np.any(np.abs(y[pair_i] - y[pair_j])[act] > c):   # left the active branch: not F there
