@@ -42,6 +42,16 @@ SAME_BASIN = 1e-2
 #: the shipped fits differ in cost by ≥ 1e-4 relative) and to join later starts to it
 STAGE_TOL = (1e-8, 1e-8, 1e-8)
 FINAL_TOL = (1e-12, 1e-14, 1e-12)
+#: the direct stage hands over to the separated one when a pair comes within this relative
+#: margin of the ratio (gap < (1 + margin)·log MIN_ROOT_RATIO), not only inside it: its iterates
+#: approach the kink from outside and crawl along it (on compressor24's motion fit 13–20 of a
+#: start's 35–42 evaluations after the gap is within 1 % of log 1.2).  Which minimum a start
+#: reaches depends on its path: 5e-3 leaves the best minimum of 75 fits unchanged (the six
+#: models of benchmarks/roger_opt.py and fan_blade_beam, bladed_disk24, sector12 at 2, 3, 4 and
+#: 6 lags, benchmarks/rfa.py at 2, 4, 6; costs equal to 1e-9 or lower), 1e-2 moves cyclic12's
+#: and sector12's 6-lag motion fits to a minimum 53 % higher, 2e-2 fan14_incompressible's gust
+#: fit (4 lags) to one 1.5 % higher
+CONTACT_MARGIN = 5e-3
 _HAS_CALLBACK = "callback" in inspect.signature(optimize.least_squares).parameters   # scipy ≥ 1.16
 
 
@@ -490,7 +500,7 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
 
     def watch(x, cost):
         """The callback: stop at the first contact (stage 1) or on joining a found optimum."""
-        if contact["on"] and np.any(np.abs(x[pair_i] - x[pair_j]) < c):
+        if contact["on"] and np.any(np.abs(x[pair_i] - x[pair_j]) < c * (1.0 + CONTACT_MARGIN)):
             contact["x"] = x.copy()
             raise StopIteration
         if contact["box"] and (np.any(x < lo - 1e-12) or np.any(x > hi + 1e-12)):
