@@ -8,7 +8,11 @@ reduction rests on: r(YV) = r(Y)V for the right singular vectors V of the data, 
 and Jᵀr are unchanged (to rounding, 1e-12).  (3) The optimum against scipy's own
 finite-difference Jacobian on Theodorsen's function (Theodorsen 1935, closed form), the
 FD code path of before: the same minimum (cost to 1e-9 relative: both stop on ftol = 1e-14
-of a flat valley; roots to 1e-4, the flat direction of the valley).
+of a flat valley; roots to 1e-4, the flat direction of the valley).  (4) The normal-equation
+form the trust region is given (``group_normal``, ``normal_rows``): ‖r‖², JᵀJ and Jᵀr equal
+those of the explicit residual and Jacobian of (1) (a second method: the rank-2 structure is
+not used there) to rounding, 1e-12 of the largest entry; the n + 1 rows reproduce them to
+1e-12, and so does the eigen-decomposition fallback on a rank-deficient Jacobian.
 """
 
 import numpy as np
@@ -87,3 +91,64 @@ def test_optimum_equals_the_finite_difference_optimiser():
     cost = min(s["cost"] for s in fit.info["starts"] if s["joined"] is None)
     assert abs(cost - 2 * best.cost) <= 1e-9 * 2 * best.cost
     assert np.allclose(fit.poles, np.sort(np.exp(best.x)), rtol=1e-4)
+
+
+@pytest.mark.parametrize("exact_k0", [False, True])
+@pytest.mark.parametrize("drop_a1", [False, True])
+def test_normal_form_equals_the_explicit_jacobian(exact_k0, drop_a1):
+    o = Opts(exact_k0, drop_a1, False)
+    for t in (REGULAR, PROPER, STRICT):
+        sel = np.flatnonzero(CTYPES == t)
+        r, J = roger.group_residual_jacobian(1j * K, Y[:, sel], Q0[sel], t, np.exp(X), SW, o)
+        Jf, rf = J.reshape(X.size, -1), r.ravel()
+        cost, G, g = roger.group_normal(1j * K, Y[:, sel], Q0[sel], t, np.exp(X), SW, o)
+        scale = np.abs(Jf @ Jf.T).max()
+        assert abs(cost - rf @ rf) <= 1e-12 * (rf @ rf), t
+        assert np.abs(G - Jf @ Jf.T).max() <= 1e-12 * scale, t
+        assert np.abs(g - Jf @ rf).max() <= 1e-12 * np.sqrt(scale * (rf @ rf)), t
+        rt, Jt = roger.normal_rows(cost, G, g)
+        assert Jt.shape == (X.size + 1, X.size) and rt.shape == (X.size + 1,)
+        assert np.abs(Jt.T @ Jt - G).max() <= 1e-12 * scale
+        assert np.abs(Jt.T @ rt - g).max() <= 1e-12 * np.sqrt(scale * cost)
+        assert abs(rt @ rt - cost) <= 1e-12 * cost
+
+
+def test_normal_rows_of_a_rank_deficient_jacobian():
+    # a zero column (a root that moves nothing) and two equal ones: JᵀJ singular, the augmented
+    # Gram matrix has an exactly zero pivot, so the Cholesky fails and the eigen-decomposition
+    # fallback is what is tested
+    J = RNG.standard_normal((30, 4))
+    J[:, 2] = J[:, 1]
+    J[:, 3] = 0.0
+    r = RNG.standard_normal(30)
+    rt, Jt = roger.normal_rows(float(r @ r), J.T @ J, J.T @ r)
+    scale = np.abs(J.T @ J).max()
+    assert np.abs(Jt.T @ Jt - J.T @ J).max() <= 1e-12 * scale
+    assert np.abs(Jt.T @ rt - J.T @ r).max() <= 1e-12 * np.sqrt(scale * (r @ r))
+    assert abs(rt @ rt - r @ r) <= 1e-12 * (r @ r)
+
+
+def test_trust_rows_take_the_qr_of_an_ill_conditioned_jacobian():
+    # κ(J) = 1e7: the Gram matrix's Cholesky factor would carry ε·κ² ≈ 1e-2 relative error in
+    # the small directions; the rows must be the Householder R of [J r] (reference: numpy's
+    # QR, a second implementation), equal up to row signs (to 1e-9 relative, 1e-12 of the largest
+    # entry; the Gram path is off by ~1e-9 absolute in the 1e-7 direction)
+    U, _ = np.linalg.qr(RNG.standard_normal((40, 4)))
+    V, _ = np.linalg.qr(RNG.standard_normal((3, 3)))
+    J = U[:, :3] @ np.diag([1.0, 1e-3, 1e-7]) @ V.T
+    r = 0.3 * U[:, 3] + J @ np.array([0.2, -0.1, 0.4])
+    rt, Jt = roger.trust_rows(float(r @ r), J.T @ J, J.T @ r, lambda: (r, J))
+    R = np.linalg.qr(np.column_stack([J, r]), mode="r")
+    assert np.allclose(np.abs(np.column_stack([Jt, rt])), np.abs(R), rtol=1e-9, atol=1e-12 * np.abs(R).max())
+
+
+def test_trust_rows_of_a_well_conditioned_jacobian_need_no_explicit_jacobian():
+    J = RNG.standard_normal((40, 3))
+    r = RNG.standard_normal(40)
+
+    def explicit():
+        raise AssertionError("the explicit Jacobian was asked for a well-conditioned problem")
+    rt, Jt = roger.trust_rows(float(r @ r), J.T @ J, J.T @ r, explicit)
+    assert np.abs(Jt.T @ Jt - J.T @ J).max() <= 1e-12 * np.abs(J.T @ J).max()
+    assert np.abs(Jt.T @ rt - J.T @ r).max() <= 1e-12 * np.sqrt(np.abs(J.T @ J).max() * (r @ r))
+    assert abs(rt @ rt - r @ r) <= 1e-12 * (r @ r)

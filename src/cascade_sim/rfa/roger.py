@@ -13,6 +13,12 @@ computed here from one reduced QR of X per group, every root at once; it replace
 finite-difference Jacobian (4 residual evaluations per iteration for 4 roots).  The roots are
 kept apart by a penalty whose kink holds most optima; :func:`optimise_common` says how the
 optimiser meets it (bounds on the gaps of sorted roots, then a polish on the smooth branch).
+
+The trust region is not handed r and J (2 n_k n_e rows) but n + 1 rows with the same normal
+equations and cost (:func:`normal_rows`): its step depends on r and J only through JᵀJ, Jᵀr
+and ‖r‖², which the rank-2 structure gives as n × n products (:func:`group_normal`), so
+neither J nor scipy's SVD of it has M rows; an ill-conditioned J (κ > 10⁴) gets the rows from
+a QR of the explicit [J r] instead (:func:`trust_rows`).
 """
 
 from __future__ import annotations
@@ -42,6 +48,9 @@ SAME_BASIN = 1e-2
 #: the shipped fits differ in cost by ≥ 1e-4 relative) and to join later starts to it
 STAGE_TOL = (1e-8, 1e-8, 1e-8)
 FINAL_TOL = (1e-12, 1e-14, 1e-12)
+#: the Gram matrix gives the trust region its rows where LAPACK's reciprocal condition estimate
+#: of JᵀJ is at least this (κ(J) ≤ 1e4), else a QR of the explicit Jacobian (:func:`trust_rows`)
+RCOND_MIN = 1e-8
 #: the direct stage hands over to the separated one when a pair comes within this relative
 #: margin of the ratio (gap < (1 + margin)·log MIN_ROOT_RATIO), not only inside it: its iterates
 #: approach the kink from outside and crawl along it (on compressor24's motion fit 13–20 of a
@@ -258,7 +267,8 @@ def _explicit_normal(p: NDArray, args: tuple, gamma: NDArray) -> tuple[float, ND
     return float(np.vdot(r, r)), Jf @ Jf.T, Jf @ r.ravel()
 
 
-_GEQRF, _ORGQR, _TRTRS, _POTRF = (getattr(lapack, f"d{n}") for n in ("geqrf", "orgqr", "trtrs", "potrf"))
+_GEQRF, _ORGQR, _TRTRS, _POTRF, _POCON = (getattr(lapack, f"d{n}")
+                                           for n in ("geqrf", "orgqr", "trtrs", "potrf", "pocon"))
 
 
 def residual_normal(prepared: list[tuple], gamma: NDArray) -> tuple[float, NDArray, NDArray]:
@@ -346,6 +356,46 @@ def normal_rows(cost: float, G: NDArray, g: NDArray) -> tuple[NDArray, NDArray]:
         return rt, Jt
 
 
+def trust_rows(cost: float, G: NDArray, g: NDArray, explicit) -> tuple[NDArray, NDArray]:
+    r"""The n + 1 rows of :func:`normal_rows`, from the Gram matrix where J is well conditioned,
+    else from a QR of the explicit [J r].
+
+    The Cholesky factor of the Gram matrix carries the rounding of JᵀJ, ε·κ(J)² relative, into
+    the trust-region step; where LAPACK's estimate of κ(JᵀJ) (``dpocon``) exceeds 1/``RCOND_MIN``
+    (κ(J) > 10⁴, a step error above 1e-8, the stage tolerance) the rows are the triangular
+    factor of the Householder QR of [J r] (the same identities, J's own rounding).  The
+    compressible M 0.5 rotor's 6-lag motion fit (docs/reference/aerodynamics.md) has κ(J) up
+    to 1.7e8 and from the Gram matrix alone one start ends in a minimum 2.9× higher.
+
+    Parameters
+    ----------
+    cost, G, g
+        ‖r‖², JᵀJ, Jᵀr.
+    explicit : callable
+        ``explicit() -> (r, J)``, the residual (M,) and Jacobian (M, n) themselves.
+
+    Returns
+    -------
+    r_rows : (n + 1,)
+    J_rows : (n + 1, n)
+    """
+    n = g.size
+    A = np.empty((n + 1, n + 1))
+    A[:n, :n], A[:n, n], A[n, :n], A[n, n] = G, g, g, cost
+    R, info = _POTRF(A, lower=0)
+    if info == 0:
+        R = np.triu(R)
+        rcond, info = _POCON(R[:n, :n], float(np.abs(G).sum(axis=0).max()))
+        if info == 0 and rcond >= RCOND_MIN:
+            return R[:, n].copy(), R[:, :n].copy()
+    r, J = explicit()
+    if r.size <= n + 1:
+        return r, J
+    qr, _, _, _ = _GEQRF(np.column_stack([J, r]))
+    R = np.triu(qr[:n + 1])
+    return R[:, n].copy(), R[:, :n].copy()
+
+
 @functools.lru_cache(maxsize=None)
 def _pairs(n: int) -> tuple[NDArray, NDArray, NDArray]:
     """``np.triu_indices(n, 1)`` and the row numbers of the pairs (cached, read-only)."""
@@ -424,7 +474,8 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
     of a start).  Each start therefore runs in up to three stages:
 
     1. *direct*: trust-region reflective on F from the start, until the first iterate at which a
-       pair is within the ratio (the contact); without a contact this is the whole run;
+       pair is within the ratio, or within ``CONTACT_MARGIN`` of it (the contact); without a
+       contact this is the whole run;
     2. *separated*: from the contact, the sorted roots in the coordinates of
        :func:`_separated_basis` (split at the widest gap), in which every adjacent pair but one
        is held apart by the bound gap ≥ log a and the two outer roots carry lo, hi: the same F
@@ -485,11 +536,21 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
             return memo["val"]
         return get
 
+    def penalised(x, pen_fn):
+        # (‖r‖², JᵀJ, Jᵀr) with the penalty rows, and the explicit (r, J) on demand (trust_rows)
+        gam = np.exp(x)
+        pen, Jp = pen_fn(x)
+
+        def explicit():
+            r, J = residual_jacobian(p, groups, gam, sw)
+            return np.concatenate([r, pen]), np.concatenate([J, Jp])
+        return _with_penalty(residual_normal(prepared, gam), pen, Jp) + (explicit,)
+
     def f_direct(x):
         # keep the roots at least a factor MIN_ROOT_RATIO apart: two coalescing roots fit
         # nothing better but come with huge cancelling amplitudes and a nearly defective
         # state matrix (seen on a cascade's gust column: 3.756453 and 3.756466, ±1.8e7)
-        return _with_penalty(residual_normal(prepared, np.exp(x)), *_penalty(x))
+        return penalised(x, _penalty)
 
     def f_cost(x):
         return f_direct(x)[0]
@@ -513,7 +574,7 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
                 raise StopIteration
 
     def lsq(fun, x0, lb, ub, nfev, to_x=None, join=True, tol=FINAL_TOL):
-        get = cached(lambda x: normal_rows(*fun(x)))   # n + 1 rows with the same normal equations
+        get = cached(lambda x: trust_rows(*fun(x)))    # n + 1 rows with the same normal equations
         kw = {}
         if _HAS_CALLBACK and join:
             kw["callback"] = lambda intermediate_result: watch(
@@ -533,8 +594,12 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
         def fun(z):
             # the penalty of F (zero for the pairs a gap bound holds apart; it keeps the one
             # pair between the two groups, and any roots that cross, apart as in F)
-            cost, G, g = f_direct(M @ z)
-            return cost, M.T @ G @ M, M.T @ g
+            cost, G, g, explicit = f_direct(M @ z)
+
+            def explicit_z():
+                r, J = explicit()
+                return r, J @ M
+            return cost, M.T @ G @ M, M.T @ g, explicit_z
         z0 = np.linalg.solve(M, xs)
         gaps = np.ones(n, bool)                      # which z are gaps (the rest: x_0, x_{n-1})
         gaps[0] = False
@@ -612,7 +677,7 @@ def optimise_common(p: NDArray, Y: NDArray, Q0: NDArray, ctypes: NDArray, sw: ND
             continue
 
         def f_act(y, act=act):
-            return _with_penalty(residual_normal(prepared, np.exp(y)), *_active_penalty(y, act))
+            return penalised(y, lambda y: _active_penalty(y, act))
         res = lsq(f_act, x, np.full(n, lo), np.full(n, hi), budget, join=False)
         y = res.x
         if np.any(np.abs(y[pair_i] - y[pair_j])[act] > c):   # left the active branch: not F there
