@@ -9,10 +9,11 @@ and Jᵀr are unchanged (to rounding, 1e-12).  (3) The optimum against scipy's o
 finite-difference Jacobian on Theodorsen's function (Theodorsen 1935, closed form), the
 FD code path of before: the same minimum (cost to 1e-9 relative: both stop on ftol = 1e-14
 of a flat valley; roots to 1e-4, the flat direction of the valley).  (4) The normal-equation
-form the trust region is given (``group_normal``, ``normal_rows``): ‖r‖², JᵀJ and Jᵀr equal
+form the trust region is given (``group_normal``, ``trust_rows``): ‖r‖², JᵀJ and Jᵀr equal
 those of the explicit residual and Jacobian of (1) (a second method: the rank-2 structure is
 not used there) to rounding, 1e-12 of the largest entry; the n + 1 rows reproduce them to
-1e-12, and so does the eigen-decomposition fallback on a rank-deficient Jacobian.
+1e-12, also for a rank-deficient J; for an ill-conditioned J they are numpy's QR factor of
+[J r] (a second implementation) to 1e-9.
 """
 
 import numpy as np
@@ -106,22 +107,21 @@ def test_normal_form_equals_the_explicit_jacobian(exact_k0, drop_a1):
         assert abs(cost - rf @ rf) <= 1e-12 * (rf @ rf), t
         assert np.abs(G - Jf @ Jf.T).max() <= 1e-12 * scale, t
         assert np.abs(g - Jf @ rf).max() <= 1e-12 * np.sqrt(scale * (rf @ rf)), t
-        rt, Jt = roger.normal_rows(cost, G, g)
+        rt, Jt = roger.trust_rows(cost, G, g, lambda: (rf, Jf.T))
         assert Jt.shape == (X.size + 1, X.size) and rt.shape == (X.size + 1,)
         assert np.abs(Jt.T @ Jt - G).max() <= 1e-12 * scale
         assert np.abs(Jt.T @ rt - g).max() <= 1e-12 * np.sqrt(scale * cost)
         assert abs(rt @ rt - cost) <= 1e-12 * cost
 
 
-def test_normal_rows_of_a_rank_deficient_jacobian():
+def test_trust_rows_of_a_rank_deficient_jacobian():
     # a zero column (a root that moves nothing) and two equal ones: JᵀJ singular, the augmented
-    # Gram matrix has an exactly zero pivot, so the Cholesky fails and the eigen-decomposition
-    # fallback is what is tested
+    # Gram matrix has an exactly zero pivot, the Cholesky fails and the rows are the QR's
     J = RNG.standard_normal((30, 4))
     J[:, 2] = J[:, 1]
     J[:, 3] = 0.0
     r = RNG.standard_normal(30)
-    rt, Jt = roger.normal_rows(float(r @ r), J.T @ J, J.T @ r)
+    rt, Jt = roger.trust_rows(float(r @ r), J.T @ J, J.T @ r, lambda: (r, J))
     scale = np.abs(J.T @ J).max()
     assert np.abs(Jt.T @ Jt - J.T @ J).max() <= 1e-12 * scale
     assert np.abs(Jt.T @ rt - J.T @ r).max() <= 1e-12 * np.sqrt(scale * (r @ r))

@@ -15,15 +15,16 @@ kept apart by a penalty whose kink holds most optima; :func:`optimise_common` sa
 optimiser meets it (bounds on the gaps of sorted roots, then a polish on the smooth branch).
 
 The trust region is not handed r and J (2 n_k n_e rows) but n + 1 rows with the same normal
-equations and cost (:func:`normal_rows`): its step depends on r and J only through JᵀJ, Jᵀr
+equations and cost (:func:`trust_rows`): its step depends on r and J only through JᵀJ, Jᵀr
 and ‖r‖², which the rank-2 structure gives as n × n products (:func:`group_normal`), so
 neither J nor scipy's SVD of it has M rows; an ill-conditioned J (κ > 10⁴) gets the rows from
-a QR of the explicit [J r] instead (:func:`trust_rows`).
+a QR of the explicit [J r] instead.
 """
 
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 import inspect
 
 import numpy as np
@@ -278,7 +279,7 @@ def residual_normal(prepared: list[tuple], gamma: NDArray) -> tuple[float, NDArr
     n = gamma.size
     cost, G, g = 0.0, np.zeros((n, n)), np.zeros(n)
     for grp in prepared:
-        if grp[0] == "full" or n == 0:
+        if grp[0] == "full" or n == 0 or grp[4].shape[1] + n > 2 * grp[1].size:   # or fewer rows than columns
             c, Gg, gg = _explicit_normal(grp[1], grp[2], gamma)
             cost, G, g = cost + c, G + Gg, g + gg
             continue
@@ -308,8 +309,10 @@ def residual_normal(prepared: list[tuple], gamma: NDArray) -> tuple[float, NDArr
     return cost, G, g
 
 
-def normal_rows(cost: float, G: NDArray, g: NDArray) -> tuple[NDArray, NDArray]:
-    r"""A residual r̃ (n + 1,) and Jacobian J̃ (n + 1, n) with the given normal equations and cost.
+def trust_rows(cost: float, G: NDArray, g: NDArray,
+               explicit: Callable[[], tuple[NDArray, NDArray]]) -> tuple[NDArray, NDArray]:
+    r"""A residual r̃ (n + 1,) and Jacobian J̃ (n + 1, n) with the normal equations and cost of
+    r (M,), J (M, n): from the Gram matrix where J is well conditioned, else from a QR of [J r].
 
     The upper Cholesky factor R of the (n + 1)-square Gram matrix of [J r],
 
@@ -318,52 +321,12 @@ def normal_rows(cost: float, G: NDArray, g: NDArray) -> tuple[NDArray, NDArray]:
     is the triangular factor of the QR of [J r] (up to row signs), so J̃ᵀJ̃ = JᵀJ, J̃ᵀr̃ = Jᵀr
     and ‖r̃‖² = ‖r‖²; scipy's ``trf`` step (the SVD of the scaled Jacobian, the predicted and
     actual reductions, the gradient and its tests) depends on r and J only through these, so
-    its iterates are those of the full problem (to rounding) at n + 1 rows instead of M.  If
-    the Gram matrix is not numerically positive definite (r in the span of J, or J rank
-    deficient), the factor is J̃ = Λ^½Uᵀ from the eigen-decomposition G = UΛUᵀ, r̃ its least-
-    squares part Λ^{-½}Uᵀg with the remainder √(‖r‖² − ‖·‖²) in the last row.
-
-    Parameters
-    ----------
-    cost : float
-        ‖r‖².
-    G : (n, n)
-        JᵀJ.
-    g : (n,)
-        Jᵀr.
-
-    Returns
-    -------
-    r_rows : (n + 1,)
-    J_rows : (n + 1, n)
-    """
-    n = g.size
-    A = np.empty((n + 1, n + 1))
-    A[:n, :n], A[:n, n], A[n, :n], A[n, n] = G, g, g, cost
-    R, info = _POTRF(A, lower=0)
-    if info == 0:
-        R = np.triu(R)
-        return R[:, n].copy(), R[:, :n].copy()
-    else:
-        lam, U = np.linalg.eigh(G)
-        lam = np.maximum(lam, 0.0)
-        big = lam > lam.max(initial=0.0) * 1e-15
-        Jt = np.zeros((n + 1, n))
-        Jt[:n] = np.sqrt(lam)[:, None] * U.T
-        rt = np.zeros(n + 1)
-        rt[:n][big] = (U.T @ g)[big] / np.sqrt(lam[big])
-        rt[n] = np.sqrt(max(cost - float(rt @ rt), 0.0))
-        return rt, Jt
-
-
-def trust_rows(cost: float, G: NDArray, g: NDArray, explicit) -> tuple[NDArray, NDArray]:
-    r"""The n + 1 rows of :func:`normal_rows`, from the Gram matrix where J is well conditioned,
-    else from a QR of the explicit [J r].
-
+    its iterates are those of the full problem (to rounding) at n + 1 rows instead of M.
     The Cholesky factor of the Gram matrix carries the rounding of JᵀJ, ε·κ(J)² relative, into
     the trust-region step; where LAPACK's estimate of κ(JᵀJ) (``dpocon``) exceeds 1/``RCOND_MIN``
-    (κ(J) > 10⁴, a step error above 1e-8, the stage tolerance) the rows are the triangular
-    factor of the Householder QR of [J r] (the same identities, J's own rounding).  The
+    (κ(J) > 10⁴, a step error above 1e-8, the stage tolerance), or the Gram matrix is not
+    numerically positive definite, the rows are the triangular factor of the Householder QR
+    of [J r] (the same identities, J's own rounding).  The
     compressible M 0.5 rotor's 6-lag motion fit (docs/reference/aerodynamics.md) has κ(J) up
     to 1.7e8 and from the Gram matrix alone one start ends in a minimum 2.9× higher.
 
