@@ -12,16 +12,20 @@ O(g³): the errors must fall in that order, and at ζ = 0 all three coincide.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+
 import numpy as np
 import pytest
 from scipy import special
 
 from cascade_sim.aero import make_source
+from cascade_sim.aero.theodorsen import TheodorsenAero
 from cascade_sim.config import load_model
 from cascade_sim.errors import AnalysisError
 from cascade_sim.rotor import FORCE_SIGN, Rotor
 from cascade_sim.stability import flutter as fl
-from cascade_sim.stability.gmethod import companion_roots, operator_derivative
+from cascade_sim.stability.gmethod import G_TOL, companion_roots, operator_derivative
 
 from conftest import MODELS
 
@@ -50,25 +54,28 @@ def hp1():
     return r, src, dofs
 
 
-def _exact_roots(r, dofs, start):
-    """Roots of det[−Ω²M̂ + K̂ − c·k²A(Ω/V)] = 0 from ``start`` (Ω), by the fixed point
-    Ω ← √λ(M̂⁻¹(K̂ − c·k²A(Ω/V))) on the eigenvalue nearest, then Newton (secant) on it."""
+def _exact_roots(r, dofs, start, blades=None):
+    """Roots of det[−Ω²M̂_i + K̂_i − c·k²A(Ω/V)] = 0 of blade i (``blades``, default 0 for every
+    start) from ``start`` (Ω), by the fixed point Ω ← √λ(M̂⁻¹(K̂ − c·k²A(Ω/V))) on the eigenvalue
+    nearest, then Newton (secant) on it."""
     V, c = r.reduced_velocity, r.reduced_velocity ** 2 / r.mass_ratio
-    M, K = r.mass_blocks()[0], r.stiffness_blocks(hysteretic=True)[0]
+    blades = np.zeros(len(start), int) if blades is None else blades
 
-    def lam(om):
+    def lam(om, i):
+        M, K = r.mass_blocks()[i], r.stiffness_blocks(hysteretic=True)[i]
         ev = np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K - c * _k2a(om / V, r.elastic_axis, dofs))).astype(complex))
         return ev[np.argmin(np.abs(ev - om))]
 
     out = []
-    for om in start:
-        x0, x1 = om, lam(om)
+    for om, i in zip(start, blades):
+        lam_i = functools.partial(lam, i=i)
+        x0, x1 = om, lam_i(om)
         for _ in range(60):
-            f0, f1 = lam(x0) - x0, lam(x1) - x1
+            f0, f1 = lam_i(x0) - x0, lam_i(x1) - x1
             if abs(f1) < 1e-15:
                 break
             x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
-        assert abs(lam(x1) - x1) < 1e-13
+        assert abs(lam_i(x1) - x1) < 1e-13
         out.append(x1)
     return np.array(out)
 
@@ -90,8 +97,10 @@ def test_g_method_errors_fall_by_order_against_theodorsen_exact_roots(hp1, U):
     assert np.all(err["g"] <= 0.25 * err["pk"]), err
     assert np.all(err["g2"] <= err["g"] / 3.0), err
     assert err["g2"].max() <= 0.03 * err["pk"].max(), err
-    # each is a root in its own sense: Re Ω/V = k
-    np.testing.assert_allclose(g.Omega.real / r.reduced_velocity, g.k, rtol=1e-9)
+    # each is a root in its own sense: Re Ω/V = k to tol·k, or to G_TOL·|g| (gmethod's docstring)
+    V = r.reduced_velocity
+    for res in (g, g2):
+        assert np.all(np.abs(res.Omega.real / V - res.k) <= np.maximum(1e-10 * res.k, G_TOL * np.abs(res.Omega.imag) / V))
 
 
 def test_g_method_equals_pk_at_the_flutter_point(hp1):
@@ -109,6 +118,57 @@ def test_g_method_equals_pk_at_the_flutter_point(hp1):
     assert abs(g.Omega[j] - exact) <= 1e-5 * abs(exact)
 
 
+class _QuadratureNoise(TheodorsenAero):
+    """Theodorsen's coefficients with the rounding noise of a quadrature: 2e-13 of max |Q| at
+    each k (the subsonic cascade operator's, measured as the residual of a quartic through 11
+    points 1e-7 apart in k), a fixed pseudo-random value per k, so that a repeated k agrees
+    and the neighbours of a difference stencil do not."""
+
+    def k2l(self, beta, k):
+        q = super().k2l(beta, k)
+        seeds = np.frombuffer(np.atleast_1d(np.asarray(k, dtype=float)).tobytes(), dtype=np.uint64)
+        z = np.array([np.random.default_rng(int(sd)).standard_normal((2, 2, 3)) for sd in seeds])
+        scale = np.abs(q).max(axis=(0, 2, 3))[:, None, None]
+        return q + (2e-13 * scale * (z[:, 0] + 1j * z[:, 1]))[None]
+
+
+@pytest.mark.parametrize("U", [0.8, 1.5, 2.0])
+def test_g_methods_converge_on_a_noisy_mistuned_rotor_to_the_exact_roots(hp1, U):
+    """Issue 22 (g2 on compressor24_m07 "did not converge", 5-9 of 48 roots): the differences
+    amplify a quadrature source's rounding, A″ by 4ε/h², and at h = 1e-4·k that noise kept
+    F = Re Ω/V − k above 1e-10·k (the iteration's old test).  Here four HP-1 blades, stiffness
+    mistuned +5, −5, +2, −3 % (a mistuned problem in blade coordinates, 8 modes), on Theodorsen with that
+    noise: the old step and test failed to converge at every U (3-8 roots, g2; measured).  The
+    exact roots are each blade's (Theodorsen is independent of β, so the blades do not couple):
+    measured g2 errors 7.3e-7 / 7.5e-6 / 2.1e-3 at U 0.8 / 1.5 / 2.0 (g 1.3e-4 / 7.4e-4 /
+    9.2e-3), i.e. the noise-free orders of accuracy; bounds as in the test above (each order's
+    error ≤ 1/4, 1/3 of the one below) and the roots within 5e-7 of the noise-free ones (the
+    noise through A″ at h = 1e-3·k, 4ε/h²·g²/2 ≈ 5e-8 of |Q| at ζ 0.3; measured ≤ 1.4e-7, at
+    U 2.0, 1e-4 of the g2 error there)."""
+    r0, _, dofs = hp1
+    r = dataclasses.replace(r0.with_flow(velocity=U), n_blades=4, mass_mistuning=np.zeros(4),
+                            stiffness_mistuning=np.zeros(4)).with_mistuning(stiffness=[0.05, -0.05, 0.02, -0.03])
+    assert not r.is_tuned
+    noisy, clean = _QuadratureNoise(r.elastic_axis), make_source(load_model(MODELS / "hp1_section.toml"))
+    def on_blade(res):   # each mode's blade (it moves one blade only), modes sorted by (blade, Re Ω)
+        blade = np.argmax(np.sum(np.abs(res.vectors.reshape(4, 2, -1)) ** 2, axis=1), axis=0)
+        assert sorted(blade.tolist()) == [0, 0, 1, 1, 2, 2, 3, 3]
+        o = np.lexsort((res.Omega.real, blade))
+        return res.Omega[o], blade[o]
+
+    g2 = fl.g_method(r, noisy, 2)
+    om2, blade = on_blade(g2)
+    exact = _exact_roots(r, dofs, om2, blade)
+    err = {}
+    for name, res, ref in (("pk", fl.pk(r, noisy), None), ("g", fl.g_method(r, noisy, 1), fl.g_method(r, clean, 1)),
+                           ("g2", g2, fl.g_method(r, clean, 2))):
+        err[name] = np.abs(on_blade(res)[0] - exact) / np.abs(exact)
+        if ref is not None:
+            same = np.min(np.abs(res.Omega[:, None] - ref.Omega[None]), axis=1) / np.abs(res.Omega)
+            assert same.max() <= 5e-7, (name, same)
+    assert np.all(err["g"] <= 0.25 * err["pk"]) and np.all(err["g2"] <= err["g"] / 3.0), err
+
+
 def test_companion_solves_the_quadratic_and_derivatives_are_second_order():
     """(g2)'s eigenvalues solve Ω² q̄ = [A + (Ω/V − k)A′]q̄ (residual to rounding); the central
     differences of a quadratic operator A(k) = A0 + kA1 + k²A2 are exact (A′, A″)."""
@@ -121,7 +181,9 @@ def test_companion_solves_the_quadratic_and_derivatives_are_second_order():
     k = np.array([0.0, 0.7])
     A, dA, d2A = operator_derivative(ops, k, np.zeros(2, int))
     np.testing.assert_allclose(dA, A1[None] + 2 * k[:, None, None] * A2[None], atol=1e-8)
-    np.testing.assert_allclose(d2A, np.broadcast_to(2 * A2, d2A.shape), atol=1e-3)   # h = 1e-4 k: rounding/h²
+    # h = 1e-3·max(k, 0.01): rounding 4ε/h² ≈ 1e-5 at k = 0 (h 1e-5, one-sided), 2e-9 at 0.7 (measured 4.9e-6, 1.1e-9)
+    np.testing.assert_allclose(d2A[0], 2 * A2, atol=3e-5)
+    np.testing.assert_allclose(d2A[1], 2 * A2, atol=1e-8)
     V = np.array([1.3, 1.3])
     om, X = companion_roots(A, dA, None, k, V)
     for j in range(2):

@@ -24,9 +24,20 @@ and the root is where the eigenvalue followed satisfies Re Ω/V = k (Chen's real
 the series, ½g²·d²Q/dp², against p-k's g·dQ/dp.  A′ is the central difference of A over
 k ± h, h = ``rel_step``·k (k ≥ MIN_K; the table's cubic spline: exact to O(h²·d³Q/dk³)).
 
-This module holds the iteration on any set of frozen operators (the p-k problem's);
-:func:`cascade_sim.stability.pk.pk_many` with ``aero_damping="first-order"`` runs it from
-the p-k roots, and ``cs.flutter(model, "g")`` / ``cascade-sim flutter --method g`` call that.
+**Step and convergence.**  A source computed by quadrature carries a rounding noise ε of its
+own (the subsonic cascade operator: ε ≈ 2e-13 of max |Q|, measured as the residual of a
+quartic through 11 points 1e-7 apart).  The differences amplify it, A′ by ε/h and A″ by 4ε/h²,
+while their truncation is (h/d)² relative, d the distance to the nearest singularity of Q
+(an acoustic resonance or cut-off).  At h = 1e-4·k the A″ noise moved compressor24_m07's g2
+roots by up to 4e-8·k in F(k) = Re Ω/V − k from one iterate to the next, so F never met
+1e-10·k and 5-9 of its 48 roots "did not converge"; h = REL_STEP·k = 1e-3·k cuts the noise
+100× (≤ 6e-10·k measured) and moves fan14's g2 roots clear of a cut-off by ≤ 1e-7 in ζ.
+Convergence is |F| ≤ max(tol·k, G_TOL·|g|): the iterate is the exact root of the series
+expanded about a point δ = |F| off Re κ, which differs from the one about Re κ only through
+the neglected term, by ≤ 3δ/|g| of the method's own error (g²Q″/2 of the first order, g³Q‴/6
+of the second; δ³ at g = 0), so G_TOL = 1e-6 leaves a convergence error ≤ 3e-6 of it; the A″ noise in F grows as
+g² (≤ 9e-9·k measured on HP-1 with the noise of a quadrature at ζ 0.3, 6e-10·k on
+compressor24_m07 at ζ ≤ 0.09), staying ≥ 10× below the bound.
 """
 
 from __future__ import annotations
@@ -38,9 +49,13 @@ from numpy.typing import NDArray
 
 from ..errors import AnalysisError
 
-#: A′, A″ by differences over k ± h, h = REL_STEP·max(k, MIN_K) (one-sided where k − h < 0).
-REL_STEP = 1e-4
+#: A′, A″ by differences over k ± h, h = REL_STEP·max(k, MIN_K) (one-sided where k − h < 0);
+#: 1e-3 balances a quadrature source's rounding (4ε/h² in A″) against the truncation (h/d)²
+REL_STEP = 1e-3
 MIN_K = 1e-2
+#: |F| ≤ G_TOL·|g| is converged whatever ``tol`` (module docstring: a closer expansion point
+#: changes the root by 3|F|/|g| of the method's own error, and a quadrature source's noise shows)
+G_TOL = 1e-6
 
 
 def operator_derivative(operators: Callable[[NDArray, NDArray], NDArray], k: NDArray, jobs: NDArray,
@@ -119,7 +134,9 @@ def g_iterate(operators: Callable[[NDArray, NDArray], NDArray], V: NDArray, jobs
     Each job j (problem ``jobs[j]``) is iterated from (Ω_j, q̄_j, k_j): at k the companion
     (g2) is solved, the root followed is the one nearest the previous (|ΔΩ|/|Ω| + 1 − MAC),
     and k takes the secant step on F(k) = Re Ω(k)/V − k (the fixed point Re Ω/V at the first
-    step); converged when |F| ≤ tol·k.  Since (g1) carries A′, Ω depends on k only through
+    step); converged when |F| ≤ max(tol·k, G_TOL·|g|), g = −Im Ω/V (the module docstring:
+    a smaller F changes the root only through the neglected term and is below a quadrature
+    source's noise through A″).  Since (g1) carries A′, Ω depends on k only through
     the neglected second-order term: the iteration converges in a few steps.  Aperiodic
     roots (k = 0) are returned unchanged.
 
@@ -134,7 +151,7 @@ def g_iterate(operators: Callable[[NDArray, NDArray], NDArray], V: NDArray, jobs
     Omega, x, k : ndarray
         Starting roots (n_jobs,), unit vectors (n_jobs, m) and reduced frequencies (n_jobs,).
     tol : float
-        Relative convergence of k.
+        Relative convergence of k (or |F| ≤ G_TOL·|g|).
     max_iter : int
     rel_step : float
         Relative step of the derivatives A′, A″.
@@ -176,7 +193,7 @@ def g_iterate(operators: Callable[[NDArray, NDArray], NDArray], V: NDArray, jobs
         r = np.arange(todo.size)
         Omega[todo], x[todo] = om[r, pick], X[r, :, pick]
         f = Omega[todo].real / Vj[todo] - k[todo]
-        done = np.abs(f) <= tol * k[todo]
+        done = np.abs(f) <= np.maximum(tol * k[todo], G_TOL * np.abs(Omega[todo].imag) / Vj[todo])
         with np.errstate(invalid="ignore", divide="ignore"):
             slope = (f - f_old[todo]) / (k[todo] - k_old[todo])
             ks = k[todo] - f / slope
