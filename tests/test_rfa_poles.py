@@ -423,6 +423,47 @@ def test_m07_mistuned_statespace_against_pk(m07):
     assert light.sum() >= 4 and dz2.max() <= 2e-4 and df2.max() <= 1e-3, (light.sum(), dz2.max(), df2.max())
 
 
+def test_m07_mistuned_statespace_against_g_method(m07):
+    """Issue 22 deliverable 5 on compressor24_m07 (mistuned, k_R 0.52, 48 modes, ζ −0.001 …
+    0.086): the state-space roots (exact roots of the fitted model) against the second-order
+    g-method on the OPERATOR (fit-free; stability/gmethod.py, tests/test_gmethod.py), split by
+    the distance d to the acoustic resonances (square-root branch points of the subsonic
+    cascade, closed form: SubsonicCascade.branch_points) of every wave holding ≥ 1 % of the
+    mode (alternate mistuning mixes n and n + 12).  Near: |g| > 0.2·d, or d < 10 difference
+    steps (verification.compressible; measured 8 modes: waves 22, 6, 3/15 twice, 8/20 twice,
+    21/9 and the resonant wave 7 at d 0.0018).
+
+    The 40 clear modes: measured max |Δζ| 3.8e-4, |Δf|/f 2.7e-4, so issue 22's target (stated
+    for fan14: 2e-4, 1e-3) is met in f, missed in ζ on 9 modes (2.1e-4 … 3.8e-4, ζ 0.03 …
+    0.08).  The excess is the fit's, not the reference's: the g2 root's own
+    next term, estimated by the ratio of successive terms of the series (p-k → g → g2), is
+    ≤ 1e-4 and ≤ 0.3 of Δζ on those 9 (measured; bound 0.5: the reference's error cannot
+    explain them; the estimate reaches 2.5e-4 on modes where Δζ ≤ 1e-4, so it is no tighter
+    than that); g2 on the fit (FitSource) against g2 on the operator, i.e. the fit's 1 % error
+    through the same method, is up to 2.6e-4 on them (measured once, not repeated here: +7 s;
+    docs/compressible.md).  Bounds: clear Δζ ≤ 5e-4 (the measured 3.8e-4 with 30 % margin, a
+    regression bound, not the target) and Δf/f ≤ 1e-3 (issue 22's target); near modes only
+    against regression, 1e-2 (measured ≤ 5.5e-3 / 4.5e-3).  p-k is the worse reference: ss against p-k on the
+    clear modes 2.7e-3 in ζ (measured)."""
+    from cascade_sim.verification.compressible import statespace_against_g
+
+    rotor, src, fit = m07
+    cuts = src.branch_points(2 * np.pi * np.arange(rotor.n_blades) / rotor.n_blades, 3.0)
+    for n in (7, 22):   # the closed form is where the operator's own resonance proximity vanishes
+        assert src.resonance_proximity([2 * np.pi * n / 24], [cuts[n][0]])[0, 0] <= 1e-6
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                        # the operator's resonance-proximity note
+        c = statespace_against_g(rotor, src, fit, [rotor.k_ref], cuts, next_term=True)[0]
+    ok = ~c["near"]
+    assert ok.sum() >= 40 and c["near"][np.argmin(c["zeta"])], (ok.sum(), c["zeta"].min())
+    dz, df = c["dzeta"][ok], c["dfreq"][ok]
+    assert dz.max() <= 5e-4 and df.max() <= 1e-3, (dz.max(), df.max())
+    over = dz > 2e-4
+    assert np.all(c["dzeta_next"][ok][over] <= 0.5 * dz[over]), (dz[over], c["dzeta_next"][ok][over])
+    assert np.all(c["dzeta"] <= 1e-2) and np.all(c["dfreq"] <= 1e-2)
+    assert c["dzeta_pk"][ok].max() >= 5 * dz.max()
+
+
 # ----------------------------------------------------------------------------- the command
 def test_fit_command_poles_json_and_exit_codes(tmp_path, capsys):
     """`cascade-sim fit --method poles` on HP-1 (Theodorsen, one blade): the JSON names the

@@ -13,7 +13,11 @@ A supersonic cascade's coefficients have square-root branch points at the acoust
 of the upstream modes (:func:`cut_on_k`, in closed form), on the imaginary axis, one set per
 interblade phase.  A root with |g| > ``CUT_ON_RATIO``·d has no fit-free reference from the
 axis (neither p-k nor the g-method: the continuation past the branch point depends on the
-sheet); those modes are reported apart, with their numbers, never folded into a pass.
+sheet); those modes are reported apart, with their numbers, never folded into a pass.  The
+same holds where d is below ``STEP_RATIO`` difference steps of the g-method (its A′, A″ then
+carry a truncation (h/d)² ≥ 1 %).  A mistuned mode mixes travelling waves (alternate
+mistuning: n and n + N/2): d is to the nearest singularity of every wave holding at least
+``WAVE_SHARE`` of the mode's energy (a tuned mode is one wave).
 """
 
 from __future__ import annotations
@@ -27,6 +31,10 @@ from numpy.typing import NDArray
 #: series' third-order term is then ≳ 1 % of the aerodynamic correction (measured on fan14:
 #: the modes below 0.2 meet 2e-4 against the g-method, the ones above 0.25 miss it)
 CUT_ON_RATIO = 0.2
+#: a mode within this many g-method difference steps h = REL_STEP·k of a singularity is near
+STEP_RATIO = 10.0
+#: waves holding at least this share of a mode's energy count for its distance d
+WAVE_SHARE = 0.01
 
 
 def cut_on_k(n_blades: int, gap_chord: float, stagger_deg: float, mach: float,
@@ -61,15 +69,49 @@ def cut_on_k(n_blades: int, gap_chord: float, stagger_deg: float, mach: float,
     return cutoff_k(2 * math.pi * np.arange(n_blades) / n_blades, gap_chord, stagger_deg, mach, k_max, modes)
 
 
-def dominant_wave(vectors: NDArray, n_blades: int) -> NDArray[np.int64]:
-    """The travelling wave n (β_n = 2πn/N) holding most of each blade-coordinate mode (columns)."""
+def wave_shares(vectors: NDArray, n_blades: int) -> NDArray[np.float64]:
+    """Share of each travelling wave n (β_n = 2πn/N) in the energy Σ|q̄|² of each
+    blade-coordinate mode (columns): (n_modes, N), rows summing to 1 (eq.6, q̄(β_n) = (E⁻¹q)_n)."""
     n_modes = vectors.shape[1]
     xb = vectors.T.reshape(n_modes, n_blades, -1)
-    return np.argmax(np.sum(np.abs(np.fft.fft(xb, axis=1)) ** 2, axis=2), axis=1)
+    e = np.sum(np.abs(np.fft.fft(xb, axis=1)) ** 2, axis=2)
+    return e / np.sum(e, axis=1, keepdims=True)
+
+
+def dominant_wave(vectors: NDArray, n_blades: int) -> NDArray[np.int64]:
+    """The travelling wave n (β_n = 2πn/N) holding most of each blade-coordinate mode (columns)."""
+    return np.argmax(wave_shares(vectors, n_blades), axis=1)
+
+
+def singularity_distance(k: NDArray, shares: NDArray, cut_ons: list[NDArray],
+                         share: float = WAVE_SHARE) -> NDArray[np.float64]:
+    """Distance d_j = min |k_j − k_c| over the singularities k_c of every wave holding at least
+    ``share`` of mode j's energy (inf where none has any).
+
+    Parameters
+    ----------
+    k : ndarray (n_modes,)
+        The modes' reduced frequencies Im p.
+    shares : ndarray (n_modes, N)
+        :func:`wave_shares`.
+    cut_ons : list of ndarray
+        Per wave, its singularities on the axis (:func:`cut_on_k`; a subsonic cascade's
+        acoustic resonances, :meth:`cascade_sim.aero.subsonic.SubsonicCascade.branch_points`).
+    share : float
+
+    Returns
+    -------
+    ndarray (n_modes,)
+    """
+    gap = np.full(shares.shape, np.inf)
+    for n, kc in enumerate(cut_ons):
+        if kc.size:
+            gap[:, n] = np.min(np.abs(np.asarray(kc)[None, :] - np.asarray(k)[:, None]), axis=1)
+    return np.min(np.where(shares >= share, gap, np.inf), axis=1)
 
 
 def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | None,
-                         ratio: float = CUT_ON_RATIO) -> list[dict]:
+                         ratio: float = CUT_ON_RATIO, next_term: bool = False) -> list[dict]:
     """The state space's modes against the second-order g-method (and p-k) at several k_R.
 
     Parameters
@@ -81,23 +123,36 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
     k_refs : sequence of float
         Reference reduced frequencies; the velocity is rotor.velocity·k_R(rotor)/k_R.
     cut_ons : list of ndarray or None
-        :func:`cut_on_k` of the rotor's cascade (None: no branch points, every mode counts).
+        Per wave, the singularities on the axis (:func:`cut_on_k` of the rotor's cascade; a
+        subsonic cascade's acoustic resonances); None: none, every mode counts.
     ratio : float
-        A mode with |g| > ratio·d (d its distance to the nearest cut-on) is ``near``.
+        A mode with |g| > ratio·d, or d < STEP_RATIO·h (h = REL_STEP·k, the g-method's
+        difference step), is ``near`` (d: :func:`singularity_distance`).
+    next_term : bool
+        Also run the first-order g-method and estimate the g2 reference's own next term,
+        |ζ_g2 − ζ_g1|²/|ζ_g1 − ζ_pk| (the ratio of successive terms of the series in g).
 
     Returns
     -------
     list of dict
-        Per k_R: ``k_ref``, per mode (the reference's order) ``wave``, ``zeta`` (g-method),
-        ``g`` (Re p), ``distance`` (to the nearest cut-on, inf without), ``near``, and the
-        state space's ``dzeta``, ``dfreq`` against the g-method and ``dzeta_pk``, ``dfreq_pk``
-        against p-k.
+        Per k_R: ``k_ref``, per mode (the reference's order) ``wave`` (the dominant one),
+        ``zeta`` (g-method), ``g`` (Re p), ``distance`` (to the nearest singularity, inf
+        without), ``near``, and the state space's ``dzeta``, ``dfreq`` against the g-method and
+        ``dzeta_pk``, ``dfreq_pk`` against p-k; with ``next_term``, ``dzeta_next``.
     """
     from scipy.optimize import linear_sum_assignment
 
     from ..statespace import rotor_statespace
+    from ..stability.gmethod import REL_STEP, MIN_K
     from ..stability.statespace_eigen import statespace_eigen
     from ..stability import flutter as fl
+
+    def paired(s, to):
+        i, j = linear_sum_assignment(np.abs(to[:, None] - s[None, :]))
+        return s[j[np.argsort(i)]]
+
+    def zeta(s):
+        return -s.real / np.abs(s)
 
     out = []
     for kr in k_refs:
@@ -105,21 +160,20 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
         ref = fl.g_method(r, source, order=2)
         pk = fl.pk(r, source)
         e = statespace_eigen(rotor_statespace(r, fit), r, source).s
-
-        def paired(s, to):
-            i, j = linear_sum_assignment(np.abs(to[:, None] - s[None, :]))
-            return s[j[np.argsort(i)]]
-
         s_ref, s_ss, s_pk = ref.s, paired(e, ref.s), paired(pk.s, ref.s)
-        z = -s_ref.real / np.abs(s_ref)
-        wave = dominant_wave(ref.vectors, r.n_blades)
+        z = zeta(s_ref)
+        shares = wave_shares(ref.vectors, r.n_blades)
         p = s_ref / r.reduced_velocity
-        d = (np.array([np.min(np.abs(cut_ons[n] - p[j].imag)) if cut_ons[n].size else np.inf
-                       for j, n in enumerate(wave)]) if cut_ons is not None else np.full(z.size, np.inf))
-        out.append({"k_ref": float(kr), "wave": wave, "zeta": z, "g": p.real, "distance": d,
-                    "near": np.abs(p.real) > ratio * d,
-                    "dzeta": np.abs(-s_ss.real / np.abs(s_ss) - z),
-                    "dfreq": np.abs(s_ss.imag / s_ref.imag - 1.0),
-                    "dzeta_pk": np.abs(-s_ss.real / np.abs(s_ss) + s_pk.real / np.abs(s_pk)),
-                    "dfreq_pk": np.abs(s_ss.imag / s_pk.imag - 1.0)})
+        d = (singularity_distance(p.imag, shares, cut_ons) if cut_ons is not None else np.full(z.size, np.inf))
+        step = REL_STEP * np.maximum(p.imag, MIN_K)
+        row = {"k_ref": float(kr), "wave": np.argmax(shares, axis=1), "zeta": z, "g": p.real, "distance": d,
+               "near": (np.abs(p.real) > ratio * d) | (d < STEP_RATIO * step),
+               "dzeta": np.abs(zeta(s_ss) - z),
+               "dfreq": np.abs(s_ss.imag / s_ref.imag - 1.0),
+               "dzeta_pk": np.abs(zeta(s_ss) - zeta(s_pk)),
+               "dfreq_pk": np.abs(s_ss.imag / s_pk.imag - 1.0)}
+        if next_term:
+            z1 = zeta(paired(fl.g_method(r, source, order=1).s, s_ref))
+            row["dzeta_next"] = (z - z1) ** 2 / np.maximum(np.abs(z1 - zeta(s_pk)), 1e-300)
+        out.append(row)
     return out
