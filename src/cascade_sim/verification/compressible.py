@@ -157,8 +157,8 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
     out = []
     for kr in k_refs:
         r = rotor.with_flow(velocity=rotor.velocity * rotor.k_ref / kr)
-        ref = fl.g_method(r, source, order=2)
         pk = fl.pk(r, source)
+        ref = fl.g_method(r, source, order=2, start=pk)   # its p-k from the converged roots
         e = statespace_eigen(rotor_statespace(r, fit), r, source).s
         s_ref, s_ss, s_pk = ref.s, paired(e, ref.s), paired(pk.s, ref.s)
         z = zeta(s_ref)
@@ -173,7 +173,7 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
                "dzeta_pk": np.abs(zeta(s_ss) - zeta(s_pk)),
                "dfreq_pk": np.abs(s_ss.imag / s_pk.imag - 1.0)}
         if next_term:
-            z1 = zeta(paired(fl.g_method(r, source, order=1).s, s_ref))
+            z1 = zeta(paired(fl.g_method(r, source, order=1, start=pk).s, s_ref))
             row["dzeta_next"] = (z - z1) ** 2 / np.maximum(np.abs(z1 - zeta(s_pk)), 1e-300)
         out.append(row)
     return out
