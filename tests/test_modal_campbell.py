@@ -92,5 +92,5 @@ def test_campbell_command_writes_json_and_plot(tmp_path):
     data = json.loads((tmp_path / "c.json").read_text())
     assert data["engine_orders"] == [2, 4, 8] and data["crossings"]
     assert (tmp_path / "fan_blade_beam_campbell.png").is_file()
-    bad = subprocess.run(cmd[:4] + ["--engine-orders", "1.5"], capture_output=True, text=True, cwd=ROOT)
+    bad = subprocess.run(cmd[:5] + ["--engine-orders", "1.5"], capture_output=True, text=True, cwd=ROOT)
     assert bad.returncode == 2 and "engine-orders" in bad.stderr
