@@ -229,3 +229,37 @@ def test_fan14_cutoff_wave_impulse_response_against_the_table(fan14, patch03, kr
     assert dz <= 1.5 * dzeta + 1e-5
     assert dz <= 2e-4 + o["estimator_error"][0]
     assert abs(ps.imag / pt.imag - 1) <= 1e-3
+
+
+def test_fan14_cutoff_modes_against_the_branch_point_expansion(fan14, patch03):
+    """A second fit-free root, stable or not: the operator expanded about the branch point,
+    Q = A(z) + √z·B(z), z = (p − jk_c)/w (the form of a function analytic in √(p − p_c): the
+    cascade's axial wavenumber at cut-off is the square root of a discriminant linear in k),
+    A, B of order 5 by least squares on operator samples every 1e-3 on k_c ± w (w 0.02), the
+    root of M s² + K − cQ(s/V) with it (the cut from p_c to the left: a stable root is
+    reached across the axis on its side of k_c).
+
+    k_R 0.3 (unstable): it agrees with the Poisson root of the test above from the same samples
+    (measured 1.3e-5 in Re s; over w 0.015-0.05 and orders 5-7 within 1.6e-5 of each other).
+    k_R 1.2, wave 2 (stable, |g|/d 0.39): state space against it |Δζ| 1.2e-5, |Δf|/f 6.2e-5
+    (over w 0.02-0.05, orders 3-7: 1.2-1.4e-5, 6.1-6.2e-5): issue 22's target met.  The
+    state space's root is the reference's moved by c·ΔQ/D′ with ΔQ = Q_fit − Q at the root
+    (measured to 1e-6): what differs is the fit's value there, not the notion of the root.
+    (k_R 0.7 and 0.495, measured, docs/compressible.md: 1.3-1.5e-4 / 2.4-2.6e-4, met; and
+    8.7e-4 … 1.1e-3 in ζ, the one miss, with ΔQ at the root 1.4-1.8e-2, twice the fit's
+    departure on the axis there.)  Bounds: the target; 4e-5 between the two references."""
+    rotor, src, fit, op, cuts = fan14
+    z = co.zeta
+    r, s_g2, _, _ = _mode(rotor, src, 0.3, 11)
+    V, c = r.reduced_velocity, r.reduced_velocity ** 2 / r.mass_ratio
+    M, K = r.mass_blocks()[0], r.stiffness_blocks(hysteretic=True)[0]
+    b = co.branch_reference(rotor, op, fit, 0.3, 11, cuts[11][0], s_g2, half=0.02, patch=patch03)
+    t = ff.axis_grid(5.5, 2.5e-4)
+    poisson = ff.rhp_root(ff.wave_axis_data(r, src, 11, t, patch=patch03), t, V, c, M, K, s_g2)
+    assert abs(b["s_ref"] - poisson) <= 4e-5
+    r, s_g2, _, _ = _mode(rotor, src, 1.2, 2)
+    kc = cuts[2][np.argmin(np.abs(cuts[2] - s_g2.imag / r.reduced_velocity))]
+    b = co.branch_reference(rotor, op, fit, 1.2, 2, kc, s_g2, half=0.02)
+    assert b["s_ref"].real < 0                                      # a stable root, behind the axis
+    assert abs(z(b["s_ss"]) - z(b["s_ref"])) <= 2e-4 and abs(b["s_ss"].imag / b["s_ref"].imag - 1) <= 1e-3
+    assert abs(b["s_predicted"] - b["s_ss"]) <= 1e-5

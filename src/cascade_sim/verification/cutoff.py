@@ -193,3 +193,64 @@ def operator_patch(operator, rotor, wave: int, k_c: float, half: float = 0.02, s
             except AeroError:
                 continue
     return np.array(keep), np.array(vals)
+
+
+def branch_reference(rotor, operator, fit, k_ref: float, wave: int, k_c: float, s_guess: complex,
+                     half: float = 0.04, step: float = 1e-3, order: int = 5, patch=None) -> dict:
+    """The cut-off mode's root from the operator's branch-point expansion, stable or not.
+
+    The operator is sampled on k_c ± ``half`` (:func:`operator_patch`), expanded about its
+    branch point p_c = jk_c (:func:`~.fitfree.branch_expansion`: Q = A(z) + √z·B(z), the
+    cut to the left of p_c), and M s² + K − cQ(s/V) = 0 solved with it
+    (:func:`~.fitfree.branch_root`).  A stable root (behind the axis) is reached by crossing
+    the axis on the root's side of k_c, where the expansion is Q's analytic continuation.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    operator : AeroSource
+        The operator the table was made from.
+    fit : RotorFit
+    k_ref : float
+    wave : int
+    k_c : float
+        The wave's cut-off nearest the mode.
+    s_guess : complex
+        The state space's (or the g-method's) root.
+    half, step : float
+        The samples.
+    order : int
+        Of A and B.
+    patch : (ndarray, ndarray), optional
+        Samples already taken (:func:`operator_patch` with this ``half``).
+
+    Returns
+    -------
+    dict
+        ``s_ref`` (the root), ``s_ss`` (the state space's eigenvalue nearest it),
+        ``dQ`` = Q_fit − Q at p = s_ref/V, ``s_predicted`` = s_ref + c·dQ/D′(s_ref) (the
+        state-space root that the fit's departure there explains, to first order),
+        ``axis_error`` max |Q_fit − Q| at the samples, ``n_samples``.
+    """
+    from ..statespace import rotor_statespace
+
+    r = rotor.with_flow(velocity=rotor.velocity * rotor.k_ref / k_ref)
+    V, c = r.reduced_velocity, r.reduced_velocity ** 2 / r.mass_ratio
+    M, K = r.mass_blocks()[0], r.stiffness_blocks(hysteretic=True)[0]
+    kp, qp = operator_patch(operator, r, wave, k_c, half=half, step=step) if patch is None else patch
+    coef = ff.branch_expansion(kp, qp[:, 0, 0], k_c, order, half)
+    s_ref = ff.branch_root(coef, k_c, half, V, c, M, K, s_guess)
+    ev = np.linalg.eigvals(np.asarray(rotor_statespace(r, fit).A)) / r.omega_ref
+    s_ss = complex(ev[np.argmin(np.abs(ev - s_ref))])
+
+    def q_loc(p):
+        return ff.branch_series(coef, k_c, half, p)
+
+    def q_fit(p):
+        return fit.motion.evaluate(np.atleast_1d(p))[:, wave][:, r.dof_indices[0], 0]
+
+    dQ = complex(q_fit(s_ref / V)[0] - q_loc(s_ref / V)[0])
+    h = 1e-6 * abs(s_ref)
+    dD = (2 * M[0, 0] * s_ref - c * (q_loc((s_ref + h) / V)[0] - q_loc((s_ref - h) / V)[0]) / (2 * h))
+    return {"s_ref": s_ref, "s_ss": s_ss, "dQ": dQ, "s_predicted": s_ref + c * dQ / dD,
+            "axis_error": float(np.max(np.abs(q_fit(1j * kp) - qp[:, 0, 0]))), "n_samples": int(kp.size)}

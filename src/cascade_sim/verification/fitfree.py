@@ -437,3 +437,103 @@ def rhp_residue(Q: NDArray, t: NDArray, V: float, c: float, M: NDArray, K: NDArr
     D = rhp_characteristic(Q, t, V, c, M, K)
     d = h * abs(s)
     return 1.0 / ((D(s + d) - D(s - d)) / (2 * d))
+
+
+def branch_expansion(k: NDArray, q: NDArray, k_c: float, order: int, scale: float) -> NDArray[np.complex128]:
+    """The local (Puiseux) expansion of Q about a square-root branch point p_c = jk_c on the axis,
+
+        Q(p) ≈ Σ_{m≤order} a_m z^m + √z·Σ_{m≤order} b_m z^m,    z = (p − p_c)/scale,
+
+    by least squares on axis samples (principal √: the cut runs from p_c to the left,
+    parallel to the real axis, into the left half plane).  Its form is exact for a function
+    analytic in √(p − p_c) near p_c (the cascade's acoustic cut-off: the axial wavenumber is
+    the square root of a discriminant linear in k); it converges within the distance to the
+    next singularity.
+
+    Parameters
+    ----------
+    k : ndarray (n,)
+        Axis samples, around k_c (not at it).
+    q : ndarray (n,)
+        Q(jk).
+    k_c : float
+    order : int
+    scale : float
+        The half-width of the samples (z of order 1 on them).
+
+    Returns
+    -------
+    ndarray (2·(order + 1),)
+        (a_0 … a_order, b_0 … b_order).
+    """
+    z = 1j * (np.asarray(k, dtype=float) - k_c) / scale
+    Phi = _branch_basis(z, order)
+    return np.linalg.lstsq(Phi, np.asarray(q, dtype=complex), rcond=None)[0]
+
+
+def branch_series(coef: NDArray, k_c: float, scale: float, p: NDArray) -> NDArray[np.complex128]:
+    """The expansion of :func:`branch_expansion` at points p.
+
+    Parameters
+    ----------
+    coef : ndarray
+        Its coefficients.
+    k_c, scale : float
+        As given to it.
+    p : ndarray
+
+    Returns
+    -------
+    ndarray (n_p,)
+    """
+    z = (np.atleast_1d(np.asarray(p, dtype=complex)) - 1j * k_c) / scale
+    return _branch_basis(z, coef.size // 2 - 1) @ coef
+
+
+def _branch_basis(z: NDArray, order: int) -> NDArray:
+    zm = z[:, None] ** np.arange(order + 1)[None, :]
+    return np.hstack([zm, np.sqrt(z)[:, None] * zm])
+
+
+def branch_root(coef: NDArray, k_c: float, scale: float, V: float, c: float, M: NDArray, K: NDArray,
+                s0: complex, tol: float = 1e-12, max_iter: int = 40) -> complex:
+    """A root of M s² + K − c·Q(s/V) with Q the expansion of :func:`branch_expansion`.
+
+    Parameters
+    ----------
+    coef : ndarray
+        :func:`branch_expansion`'s coefficients.
+    k_c, scale : float
+        As given to it.
+    V, c : float
+    M, K : ndarray (1, 1)
+    s0 : complex
+        Start.
+    tol : float
+    max_iter : int
+
+    Returns
+    -------
+    complex
+
+    Raises
+    ------
+    AnalysisError
+        No convergence, or the iterate crosses the cut (Im p = k_c left of p_c).
+    """
+    from ..errors import AnalysisError
+
+    def D(s: complex) -> complex:
+        z = (s / V - 1j * k_c) / scale
+        if z.real < 0 and abs(z.imag) < 1e-12:
+            raise AnalysisError(f"branch_root: on the cut (s = {s})")
+        return complex(M[0, 0] * s * s + K[0, 0] - c * branch_series(coef, k_c, scale, s / V)[0])
+
+    s1, s2 = complex(s0), complex(s0) * (1 + 1e-4)
+    f1, f2 = D(s1), D(s2)
+    for _ in range(max_iter):
+        s3 = s2 - f2 * (s2 - s1) / (f2 - f1)
+        if abs(s3 - s2) <= tol * abs(s2):
+            return s3
+        s1, f1, s2, f2 = s2, f2, s3, D(s3)
+    raise AnalysisError(f"branch_root: no convergence from {s0} in {max_iter} steps (last {s2})")
