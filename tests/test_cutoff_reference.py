@@ -245,7 +245,7 @@ def test_fan14_cutoff_modes_against_the_branch_point_expansion(fan14, patch03):
     (over w 0.02-0.05, orders 3-7: 1.2-1.4e-5, 6.1-6.2e-5): issue 22's target met.  The
     state space's root is the reference's moved by c·ΔQ/D′ with ΔQ = Q_fit − Q at the root
     (measured to 1e-6): what differs is the fit's value there, not the notion of the root.
-    (k_R 0.7 and 0.495, measured, docs/compressible.md: 1.3-1.5e-4 / 2.4-2.6e-4, met; and
+    (k_R 0.7 and 0.495, measured, docs/compressible.md: 1.2-1.5e-4 / 2.4-2.8e-4, met; and
     8.7e-4 … 1.1e-3 in ζ, the one miss, with ΔQ at the root 1.4-1.8e-2, twice the fit's
     departure on the axis there.)  Bounds: the target; 4e-5 between the two references."""
     rotor, src, fit, op, cuts = fan14
