@@ -168,7 +168,7 @@ def test_fan14_cutoff_mode_k03_against_its_exact_root(fan14, patch03):
     1.1e-4; the root's own spread over the operator window and sampling (half 0.015-0.06,
     step 2.5e-4-1e-3, gap 2e-4-7.5e-4, Δk 1.25e-4/2.5e-4) ±5e-5 in ζ: issue 22's target
     |Δζ| ≤ 2e-4, |Δf|/f ≤ 1e-3 holds with that margin.  Against the table's spline alone:
-    6.1e-4 / 6.5e-6; the g-method against the root: 5.0e-4 / 8.7e-4 (why it was "not
+    6.1e-4 / 6.5e-6; the g-method against the root: 5.2e-4 / 8.8e-4 (why it was "not
     verified").  The same Poisson root on the FIT's axis values equals the state space's
     eigenvalue (measured 1.4e-6): the machinery is not what differs."""
     rotor, src, fit, op, cuts = fan14
