@@ -25,7 +25,16 @@ WRAP = 20.0
 
 
 def zeta(s: complex | NDArray) -> NDArray:
-    """ζ = −Re s/|s|."""
+    """ζ = −Re s/|s|.
+
+    Parameters
+    ----------
+    s : complex or ndarray
+
+    Returns
+    -------
+    ndarray
+    """
     return -np.real(s) / np.abs(s)
 
 

@@ -138,7 +138,16 @@ def theodorsen(p: NDArray) -> NDArray[np.complex128]:
 
 
 def axis_grid(k_max: float, dk: float) -> NDArray[np.float64]:
-    """The symmetric grid t_i = iΔk, |t| ≤ k_max (k_max rounded down to a multiple of Δk)."""
+    """The symmetric grid t_i = iΔk, |t| ≤ k_max (k_max rounded down to a multiple of Δk).
+
+    Parameters
+    ----------
+    k_max, dk : float
+
+    Returns
+    -------
+    ndarray (2J + 1,)
+    """
     j = int(np.floor(k_max / dk + 1e-9))
     return np.arange(-j, j + 1) * dk
 
@@ -200,7 +209,23 @@ def wave_axis_data(rotor, source, n: int, t: NDArray, k_min: float | None = None
 
 
 def continue_rhp(Q: NDArray, t: NDArray, x: float, a: float = A_REF) -> NDArray[np.complex128]:
-    """Q(x + jt) from Q(jt) by (P) applied to Q/(p + a)² (bounded in the half plane)."""
+    """Q(x + jt) from Q(jt) by (P) applied to Q/(p + a)² (bounded in the half plane).
+
+    Parameters
+    ----------
+    Q : ndarray (n_t, ...)
+        Q(jt) on the symmetric uniform grid t.
+    t : ndarray
+    x : float
+        Re p ≥ 0 of the line (0: Q itself).
+    a : float
+        The shift of the divisor (p + a)².
+
+    Returns
+    -------
+    ndarray (n_t, ...)
+        Q(x + jt) = (x + jt + a)²·Poisson[Q/(p + a)²](x + jt).
+    """
     if x == 0.0:
         return np.asarray(Q, dtype=complex)
     dk = float(t[1] - t[0])
