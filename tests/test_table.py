@@ -328,7 +328,9 @@ def _m_beta_mod360(m, h, r):
 def _m_few_k(m, h, r): del r[11], r[7], r[3]
 def _m_no_axis(m, h, r): del m[2]
 def _m_axis_text(m, h, r): m[2] = "# elastic_axis = quarter"
-def _m_unknown_meta(m, h, r): m.append("# mach = 0.5")
+def _m_unknown_meta(m, h, r): m.append("# reynolds = 1e6")
+def _m_mach_text(m, h, r): m.append("# mach = transonic")
+def _m_mach_negative(m, h, r): m.append("# mach = -0.5")
 def _m_bad_gust(m, h, r): m[3] = "# gust_reference = trailing_edge"
 def _m_bad_conv(m, h, r): m[4] = "# convention = cl"
 def _m_bad_version(m, h, r): m[1] = "# version = 2"
@@ -361,7 +363,9 @@ BAD_CSV = [
     ("fewer than 4 k", _m_few_k, ["[k]", "only 3 reduced frequencies", "at least 4"]),
     ("no elastic_axis", _m_no_axis, ["[elastic_axis]", "missing"]),
     ("bad elastic_axis", _m_axis_text, ["[elastic_axis]", "'quarter'", "not a number"]),
-    ("unknown metadata", _m_unknown_meta, ["[mach]", "unknown metadata key"]),
+    ("unknown metadata", _m_unknown_meta, ["[reynolds]", "unknown metadata key"]),
+    ("mach text", _m_mach_text, ["[mach]", "'transonic'", "not a number", "Mach number"]),
+    ("mach < 0", _m_mach_negative, ["[mach]", "'-0.5'", ">= 0"]),
     ("free comment", _m_free_comment, ["line 6", "not a '# key = value'"]),
     ("bad gust_reference", _m_bad_gust, ["[gust_reference]", "'trailing_edge'",
                                          "('midchord', 'leading_edge')"]),
@@ -415,7 +419,9 @@ def _j_coef(name, part, value): return lambda o: o["coefficients"][name].__setit
 BAD_JSON = [
     ("missing k", _j_del("k"), ["[k]", "missing key"]),
     ("missing elastic_axis", _j_del("elastic_axis"), ["[elastic_axis]", "missing key"]),
-    ("unknown key", _j_set("mach", 0.5), ["[mach]", "unknown key"]),
+    ("unknown key", _j_set("reynolds", 1e6), ["[reynolds]", "unknown key"]),
+    ("mach text", _j_set("mach", "high"), ["[mach]", "'high'", "not a number"]),
+    ("mach nan", _j_set("mach", float("nan")), ["[mach]", "nan", "finite number >= 0"]),
     ("format", _j_set("format", "other"), ["[format]", "'other'"]),
     ("version", _j_set("version", 2), ["[version]", "2", "not supported"]),
     ("elastic_axis text", _j_set("elastic_axis", "LE"), ["[elastic_axis]", "'LE'"]),
@@ -475,3 +481,33 @@ def test_docs_example_reads(tmp_path):
     (tmp_path / "example.csv").write_text(block)
     t = read_table(tmp_path / "example.csv")
     assert t.k.size >= 4 and t.elastic_axis == -0.2
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".json"])
+def test_mach_metadata_round_trips_and_says_compressible(tmp_path, suffix):
+    # The optional `mach` metadata (the relative Mach number the coefficients are for):
+    # written only when stated, read back exactly, kept by the derived tables, and what
+    # statespace_poles.is_compressible reads (fit --method auto then skips the real-root trial).
+    from cascade_sim.statespace_poles import is_compressible
+
+    t = random_table()
+    assert t.mach is None and not is_compressible(t)
+    t.to_csv(tmp_path / "plain.csv")
+    assert "mach" not in (tmp_path / "plain.csv").read_text()     # unchanged files without it
+    m = AeroTable(t.beta_deg, t.k, t.data, elastic_axis=t.elastic_axis, gust_reference=t.gust_reference,
+                  convention=t.convention, description=t.description, degrees=True, mach=1.317)
+    path = tmp_path / f"m{suffix}"
+    getattr(m, f"to_{suffix[1:]}")(path)
+    back = read_table(path)
+    assert back.mach == 1.317 and is_compressible(back)
+    assert back.at_elastic_axis(0.1).mach == 1.317
+    assert_same_table(back, t)
+
+
+def test_from_source_carries_a_compressible_operators_mach():
+    # A tabulated compressible operator says so; an incompressible one states nothing.
+    from cascade_sim.aero.subsonic import SubsonicCascade
+
+    sub = SubsonicCascade(gap_chord=1.0, stagger_deg=30.0, mach=0.5, elastic_axis=-0.2)
+    assert AeroTable.from_source(sub, [0.0, np.pi], [0.1, 0.2, 0.4, 0.8]).mach == 0.5
+    assert AeroTable.from_source(TheodorsenAero(), [0.0], [0.1, 0.2, 0.4, 0.8]).mach is None

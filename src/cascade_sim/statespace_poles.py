@@ -15,7 +15,9 @@ mistuned rotors, bladed disks, strip blades) takes it unchanged.
 for bit) when its motion fit is within a few tolerances (:data:`AUTO_SWITCH`; noisy data
 are fitted no closer by any family), otherwise — every compressible rotor,
 whose cut-on branch points no real roots shared by all β follow — the complex-pole fit.
-A compressible operator (Mach > 0) goes straight to the complex-pole fit.
+A compressible source (Mach > 0: an operator, or a table whose metadata states its Mach
+number, ``# mach = ...``) goes straight to the complex-pole fit, without the real-root trial
+(fan14's table: 0.6 s of a 1.6 s ``fit``); a table that does not say keeps the trial.
 
 A strip source's operator grid is refined at its acoustic branch points, every station and
 every wave (:func:`cascade_sim.fitdata.refine_grid`), and fitted term by term of the strip
@@ -42,6 +44,7 @@ import numpy as np
 
 from . import fitdata
 from .rfa import poles as rfa_poles
+from .rfa.continuation import continuation_at_zero
 from .aero.source import AeroSource
 from .errors import FitError, FitWarning
 from .fitdata import FitGrid
@@ -156,7 +159,11 @@ def _fit_data(q, tol, grid, proper, exact_k0, zero_cols, noise, what, max_poles,
         if grid.steady == "extrapolated":
             q0 = fitdata.steady_trend(grid.k_source, q)
         else:
-            q0 = fit(grid.k_source, q, None).evaluate(np.zeros(1))[0]
+            q0 = None
+            if weights is None and not noise:        # an interpolant would follow the noise
+                q0 = continuation_at_zero(grid.k_source, q, tol)
+            if q0 is None:                            # the order search's own continuation
+                q0 = fit(grid.k_source, q, None).evaluate(np.zeros(1))[0]
             if zero_cols is not None:
                 q0[..., zero_cols] = 0.0
         return fit(grid.k, np.concatenate([q0[None], q], axis=0), q0)
@@ -314,7 +321,8 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
 
 
 def _compressible(source: AeroSource) -> bool:
-    """A compressible operator: Mach > 0 (a strip source: at any of its stations)."""
+    """A compressible source: Mach > 0 — an operator's, a strip source's at any of its
+    stations, or a table's own metadata (``# mach = ...``, :class:`~cascade_sim.aero.table.AeroTable`)."""
     parts = [source] + list(getattr(source, "sections", None) or [])
     for s in parts:
         m = getattr(s, "mach", None)
@@ -331,7 +339,8 @@ def fit_rotor_auto(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
                    tol: float | None = None, **options) -> RotorFit:
     """``method="auto"``: today's ``roger-opt`` fit (bit for bit) when its motion part is within
     :data:`AUTO_SWITCH` × ``tol`` (max normalised error, ``RationalFit.max_norm``), the
-    complex-pole fit otherwise (and straight away for a compressible operator); ``"poles"``:
+    complex-pole fit otherwise (and straight away for a compressible source: an operator or
+    a table stating mach > 0, :func:`_compressible`); ``"poles"``:
     the complex-pole fit.
 
     The decision is the motion fit's alone: the real-root gust fits of incompressible

@@ -72,7 +72,7 @@ VERSION = 1
 FILE_COLUMNS = ("beta_deg", "k") + tuple(f"{c}_{part}" for c in COEFFS for part in ("re", "im"))
 #: Metadata keys of a CSV file (``# key = value`` lines at the top).
 CSV_METADATA_KEYS = ("format", "version", "elastic_axis", "gust_reference", "convention",
-                     "description")
+                     "description", "mach")
 #: Accepted ``convention`` values: ℓ (eq.B4) or k²ℓ in the coefficient columns.
 CONVENTIONS = ("ell", "k2l")
 #: Accepted ``gust_reference`` values.
@@ -212,6 +212,11 @@ class AeroTable(AeroSource):
         error and warning messages.
     description : str
         One line of free text, written to files.
+    mach : float, optional
+        The relative Mach number of the flow the coefficients are for, when the table says
+        it (metadata ``mach``); None: not stated.  A table with mach > 0 is compressible:
+        ``fit --method auto`` goes straight to the complex-pole family, as for a
+        compressible operator (:func:`cascade_sim.statespace_poles.fit_rotor_auto`).
     degrees : bool
         ``beta`` is in degrees (kept exactly, so files round-trip bit for bit).
 
@@ -229,9 +234,11 @@ class AeroTable(AeroSource):
 
     def __init__(self, beta: ArrayLike, k: ArrayLike, data: ArrayLike, *, elastic_axis: float,
                  gust_reference: str = "midchord", convention: str = "ell",
-                 source: str | None = None, description: str = "", degrees: bool = False):
+                 source: str | None = None, description: str = "", degrees: bool = False,
+                 mach: float | None = None):
         self.source = str(source) if source is not None else "AeroTable"
         where = self.source
+        self.mach = _check_mach(where, mach)
         self.convention = check_choice(where, "convention", convention, CONVENTIONS)
         self.gust_reference = check_choice(where, "gust_reference", gust_reference,
                                             GUST_REFERENCES)
@@ -305,6 +312,8 @@ class AeroTable(AeroSource):
             Stored convention; default ``"ell"`` unless k contains 0 (then ``"k2l"``).
         description : str, optional
             Default: "tabulated from <repr(source)>".
+
+        The source's ``mach``, when > 0 (a compressible operator's), is carried over.
         """
         b = np.mod(as_beta(beta), _TWO_PI)
         b[b >= _TWO_PI] = 0.0  # mod can round up to 2π for tiny negative inputs
@@ -318,9 +327,11 @@ class AeroTable(AeroSource):
         check_grid(where, np.rad2deg(b), kk, convention)
         q = np.asarray(source.k2l(b, kk), dtype=complex)
         data = q / (kk**2)[None, :, None, None] if convention == "ell" else q
+        m = getattr(source, "mach", None)
         return cls(b, kk, data, elastic_axis=source.elastic_axis,
                    gust_reference=source.gust_reference, convention=convention, source=where,
-                   description=f"tabulated from {name}" if description is None else description)
+                   description=f"tabulated from {name}" if description is None else description,
+                   mach=float(m) if isinstance(m, (int, float)) and not isinstance(m, bool) and m > 0 else None)
 
     def at_elastic_axis(self, elastic_axis: float, gust_reference: str | None = None) -> AeroTable:
         """The same table referred to another elastic axis (and optionally gust reference).
@@ -335,7 +346,7 @@ class AeroTable(AeroSource):
         d = shift_gust_reference(d, self.k, self.gust_reference, g)
         return AeroTable(self.beta_deg, self.k, d, elastic_axis=elastic_axis, gust_reference=g,
                          convention=self.convention, source=self.source,
-                         description=self.description, degrees=True)
+                         description=self.description, degrees=True, mach=self.mach)
 
     def with_steady(self, lift_slope: ArrayLike, moment_slope: ArrayLike, *,
                     where: str | None = None) -> AeroTable:
@@ -382,7 +393,7 @@ class AeroTable(AeroSource):
         out = AeroTable(self.beta_deg, np.concatenate([[0.0], self.k]),
                         np.concatenate([q0, self._q], axis=1), elastic_axis=self.elastic_axis,
                         gust_reference=self.gust_reference, convention="k2l", source=self.source,
-                        description=self.description, degrees=True)
+                        description=self.description, degrees=True, mach=self.mach)
         out.steady_origin = "keys"
         return out
 
@@ -506,6 +517,8 @@ class AeroTable(AeroSource):
                 f"# convention = {self.convention}"]
         if self.description:
             meta.append(f"# description = {self.description}")
+        if self.mach is not None:
+            meta.append(f"# mach = {self.mach!r}")
         rows = [",".join(map(repr, row)) for row in self._file_columns().tolist()]
         write_atomic(path, "\n".join(meta + [",".join(FILE_COLUMNS)] + rows) + "\n")
 
@@ -515,6 +528,7 @@ class AeroTable(AeroSource):
             "format": FORMAT, "version": VERSION, "elastic_axis": self.elastic_axis,
             "gust_reference": self.gust_reference, "convention": self.convention,
             "description": self.description,
+            **({} if self.mach is None else {"mach": self.mach}),
             "beta_deg": self.beta_deg.tolist(), "k": self.k.tolist(),
             "coefficients": {name: {"re": self.data[(...,) + COEFF_INDEX[name]].real.tolist(),
                                     "im": self.data[(...,) + COEFF_INDEX[name]].imag.tolist()}
@@ -605,6 +619,7 @@ def _parse_csv(where: str, text: str) -> AeroTable:
     gust_reference = check_choice(where, "gust_reference",
                                    meta.get("gust_reference", "midchord"), GUST_REFERENCES)
     convention = check_choice(where, "convention", meta.get("convention", "ell"), CONVENTIONS)
+    mach = meta.get("mach")
 
     # -- columns
     seen: set[str] = set()
@@ -682,11 +697,28 @@ def _parse_csv(where: str, text: str) -> AeroTable:
             betas.size, counts[0])
     return AeroTable(betas, kgrid[0], data, elastic_axis=elastic_axis,
                      gust_reference=gust_reference, convention=convention, source=where,
-                     description=meta.get("description", ""), degrees=True)
+                     description=meta.get("description", ""), degrees=True, mach=mach)
 
 
 _JSON_REQUIRED = ("format", "version", "elastic_axis", "beta_deg", "k", "coefficients")
-_JSON_OPTIONAL = ("gust_reference", "convention", "description")
+_JSON_OPTIONAL = ("gust_reference", "convention", "description", "mach")
+
+
+def _check_mach(where: str, mach: Any) -> float | None:
+    """The ``mach`` metadata: None (not stated) or a finite number ≥ 0 (a file's text parsed)."""
+    if mach is None:
+        return None
+    try:
+        if isinstance(mach, bool):
+            raise TypeError
+        m = float(mach)
+    except (TypeError, ValueError):
+        raise table_error(where, f"value {quote(mach)} is not a number; expected the relative Mach number "
+                          "(a number >= 0)", "mach") from None
+    if not (np.isfinite(m) and m >= 0):
+        raise table_error(where, f"value {quote(mach)}; expected the relative Mach number (a finite "
+                          "number >= 0)", "mach")
+    return m
 
 
 def _json_array(where: str, key: str, value: Any, ndim: int) -> NDArray[np.float64]:
@@ -766,7 +798,8 @@ def _parse_json(where: str, text: str) -> AeroTable:
         data[(...,) + COEFF_INDEX[name]] = parts[0] + 1j * parts[1]
     return AeroTable(beta, k, data, elastic_axis=float(ea),
                      gust_reference=obj.get("gust_reference", "midchord"), convention=convention,
-                     source=where, description=obj.get("description", ""), degrees=True)
+                     source=where, description=obj.get("description", ""), degrees=True,
+                     mach=obj.get("mach"))
 
 
 __all__ = ["AeroTable", "AeroInterpolationWarning", "read_table", "FILE_COLUMNS", "FORMAT",

@@ -88,6 +88,11 @@ SCALE_FLOOR = 0.1
 #: floor of the least-squares weights' local scale, relative to the entry's error scale
 REL_WEIGHT_FLOOR = 0.05
 _VF_ITER = 4
+#: a relocation to a tolerance gives up once its best error after a VF step is still above
+#: GIVE_UP × tol: such a probe does not come below tol in the steps left (measured on fan14 and
+#: compressor24_m07 before the descent: the same orders and errors as running every step, 19 % /
+#: 24 % fewer VF steps)
+GIVE_UP = 3.0
 #: a pole's distance from the imaginary axis is at least RESOLVE × the local k spacing
 RESOLVE = 0.25
 
@@ -569,8 +574,9 @@ class _Wave:
     def relocate(self, a, tol: float, vf_iter: int = _VF_ITER):
         """Relaxed VF from the poles ``a`` (stabilised, conjugate-closed for a self-conjugate
         wave), residues by least squares at every iterate, up to ``vf_iter`` relocations or
-        the first iterate meeting ``tol``.  Returns (error, poles, coefficients, reflected) of
-        the best iterate (the first of equal errors), or None for no start."""
+        the first iterate meeting ``tol``, or the first after a relocation whose best error is
+        still above :data:`GIVE_UP` × tol (tol > 0).  Returns (error, poles, coefficients,
+        reflected) of the best iterate (the first of equal errors), or None for no start."""
         if a is None:
             return None
         p, Y, s, w, chk = self.p, self.Y, self.s, self.w, self.chk
@@ -586,7 +592,7 @@ class _Wave:
             err = float(np.max((np.abs(Phi @ coef - Y) / s)[chk]))
             if best is None or err < best[0]:
                 best = (err, a.copy(), coef.copy(), nref)
-            if it == vf_iter or err <= tol:
+            if it == vf_iter or err <= tol or (it > 0 and tol > 0 and best[0] > GIVE_UP * tol):
                 break
             z = _vf_step(p, Y, w, a, self.npoly, self.free, fac)       # continues the solve's QR
             if z is None:
@@ -708,6 +714,7 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
                     got, hi_b = res, M
                 else:
                     lo_b = M + 1
+        got = _descend(wave, got, min_poles)
         # the order chosen, relocated on from its poles to the best iterate (the search stops
         # at the first iterate meeting tol; the states stay, the error falls)
         res = wave.relocate(got[1], 0.0)
@@ -720,6 +727,34 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
             got = res
         if res[0] <= tol:
             return res
+    return got
+
+
+def _descend(wave: _Wave, got, min_poles: int):
+    """Fewer poles from the order found: its weakest pole dropped (a self-conjugate wave's
+    weakest real pole or conjugate pair), the rest relocated as the start of the order below,
+    while that still meets tol.  The bisection's probes start from AAA's poles of their order,
+    cold; this start is the fit just made less one term (fan14: 46 -> 42 lag states per blade,
+    compressor24_m07: 53 -> 49, every wave within tol).  The weakest pole is the one of least
+    max_k |R_m p/(p - a_m)| (largest entry, on the error scale)."""
+    tol = wave.tol
+    while got[1].size > min_poles:
+        err, a, coef, _ = got
+        M = a.size
+        amp = (np.abs(coef[:M]) / wave.s.max(axis=0)[None, :]).max(axis=1) * \
+            np.abs(wave.p[:, None] / (wave.p[:, None] - a[None, :])).max(axis=0)
+        groups, m = [], 0
+        while m < M:                  # a self-conjugate wave's pair (a, ā) goes together
+            n = 2 if wave.self_conj and abs(a[m].imag) > 0 and m + 1 < M else 1
+            groups.append(list(range(m, m + n)))
+            m += n
+        drop = min(groups, key=lambda g: float(amp[g].sum()))
+        if M - len(drop) < min_poles:
+            break
+        res = wave.relocate(np.delete(a, drop), tol)
+        if res is None or res[0] > tol:
+            break
+        got = res
     return got
 
 
