@@ -96,16 +96,17 @@ def test_fan14_table_steady_value_against_its_supersonic_operator():
         assert _rel(q0[1:], ref[..., cols], q[..., cols]) < 1e-3
 
 
-def test_noisy_data_are_not_interpolated():
-    # With 1 % noise the interpolants on the lowest 16 and 12 points disagree by the noise,
-    # far beyond a tenth of the tolerance: no value (the caller keeps the order search's
-    # continuation, and noisy fits never ask: statespace_poles._fit_data).
+def test_declared_noise_keeps_the_least_squares_continuation(monkeypatch):
+    # An interpolant follows the noise: with `noise` given (or weights) the anchor is the
+    # order search's least-squares continuation, as before; the interpolant is never asked.
+    # Too few points for the window: no value.
     rotor, th = _airfoil()
-    q = rotor_aero_data(rotor, AeroTable.from_source(th, [0.0], K_CFD, convention="ell"), K_CFD)
-    rng = np.random.default_rng(3)
-    noisy = q * (1 + 0.01 * (rng.standard_normal(q.shape) + 1j * rng.standard_normal(q.shape)) / np.sqrt(2))
-    assert continuation_at_zero(K_CFD, noisy, 0.01) is None
-    assert continuation_at_zero(K_CFD[:10], q, 0.01) is None          # fewer points than the window
+    table = AeroTable.from_source(th, [0.0], K_CFD, convention="ell")
+    q = rotor_aero_data(rotor, table, K_CFD)
+    assert continuation_at_zero(K_CFD[:10], q, 0.01) is None
+    monkeypatch.setattr(sp, "continuation_at_zero", lambda *a, **k: (_ for _ in ()).throw(AssertionError))
+    rf = fit_rotor_aero(rotor, table, method="poles", noise=0.01, cache=False)
+    assert rf.motion_grid.steady == "continued" and np.all(rf.motion.evaluate(np.zeros(1))[0][..., 0] == 0.0)
 
 
 def test_anchored_fit_of_the_table_meets_tol_with_the_interpolated_anchor():

@@ -28,7 +28,10 @@ accuracy), against the order search's 4.2e-3 and 5.2e-3; Theodorsen tabulated fr
 (the k² ln k wake terms of issue 10): 1.9e-3 / 3.0e-3 against 2.6e-2 / 2.4e-2; the
 incompressible flat-plate cascade from k = 0.05 (6 blades, bending-torsion): 1.9e-15 against
 1.3e-3.  Windows of 8 to 64 points give fan14 3.6e-4 to 4.6e-4; 16 and 12 cost 0.1 s for
-fan14's two parts.
+fan14's two parts.  An interpolant follows noise: on Theodorsen's table with 0.1-1 % noise
+(not declared) the accepted values were 0.2-4 % off (3 seeds; the windows reject about half),
+the order search's 1.2-6 %; with ``noise`` declared the caller keeps the order search's
+continuation.
 """
 
 from __future__ import annotations
@@ -46,8 +49,12 @@ __all__ = ["continuation_at_zero", "N_POINTS", "N_CHECK", "AGREE"]
 N_POINTS = 16
 #: the smaller window the value is checked against
 N_CHECK = 12
-#: the interpolants on N_POINTS and on N_CHECK points agree within AGREE × tol
-AGREE = 0.1
+#: the interpolants on N_POINTS and on N_CHECK points agree within AGREE × tol: half the
+#: tolerance, the accuracy of the order search's continuation this replaces (fan14: 0.42 and
+#: 0.52 tol off the operator); a spurious pole or an unresolved branch point in the window
+#: moves the value by far more.  Measured agreement: fan14's table 0.03 tol, Theodorsen 0.02-0.05,
+#: fan14's supersonic operator 0.24 on β = 0 (the unique-incidence wave), 0.00 on the others
+AGREE = 0.5
 
 
 def _value_at_zero(p: NDArray, f: NDArray) -> complex:
@@ -101,12 +108,14 @@ def continuation_at_zero(k: NDArray, data: NDArray, tol: float, n_points: int = 
             vals[i] = [_value_at_zero(p, H[:, e]) for e in range(R * c)]
         if not np.all(np.isfinite(vals)):
             return None
+        if q == n:                                   # a real operator's wave: real at p = 0
+            vals = vals.real.astype(complex)
         s = scale[n].ravel()
         if np.any(np.abs(vals[0] - vals[1]) > agree * tol * s):
             return None
         v = vals[0].reshape(R, c)
         if q == n:
-            out[n] = v.real
+            out[n] = v
         else:
             out[n], out[q] = v, np.conj(v)
     return out

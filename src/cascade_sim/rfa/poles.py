@@ -91,7 +91,7 @@ _VF_ITER = 4
 #: a relocation to a tolerance gives up once its best error after a VF step is still above
 #: GIVE_UP × tol: such a probe does not come below tol in the steps left (measured on fan14 and
 #: compressor24_m07 before the descent: the same orders and errors as running every step, 19 % /
-#: 24 % fewer VF steps)
+#: 24 % fewer VF steps); a wave whose search then misses tol is searched again without it
 GIVE_UP = 3.0
 #: a pole's distance from the imaginary axis is at least RESOLVE × the local k spacing
 RESOLVE = 0.25
@@ -564,6 +564,7 @@ class _Wave:
         self.free = a0 is None
         self.Y = H if self.free else H - a0[None, :]
         self._seq: dict = {}
+        self.give_up: float | None = GIVE_UP      # None: every relocation runs its steps
 
     def seq(self, over_p: bool):
         """AAA's poles of every order (:func:`_aaa_sequence`), from one run per ``over_p``."""
@@ -592,7 +593,8 @@ class _Wave:
             err = float(np.max((np.abs(Phi @ coef - Y) / s)[chk]))
             if best is None or err < best[0]:
                 best = (err, a.copy(), coef.copy(), nref)
-            if it == vf_iter or err <= tol or (it > 0 and tol > 0 and best[0] > GIVE_UP * tol):
+            if it == vf_iter or err <= tol or (it > 0 and tol > 0 and self.give_up is not None
+                                               and best[0] > self.give_up * tol):
                 break
             z = _vf_step(p, Y, w, a, self.npoly, self.free, fac)       # continues the solve's QR
             if z is None:
@@ -858,6 +860,11 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         top = min(max_poles, max(1, (n_pts - n_unk) // 2 - 1))
         wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
         got = _search_order(wave, min(min_poles, top), min_poles, guess)
+        if got is None or got[0] > tol:       # missed: again with every relocation run to its end
+            wave.give_up = None
+            again = _search_order(wave, min(min_poles, top), min_poles, guess)
+            if again is not None and (got is None or again[0] < got[0]):
+                got = again
         if got is None or got[0] > tol:
             err = math.inf if got is None else got[0]
             beta = 360.0 * n / N
