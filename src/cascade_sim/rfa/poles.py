@@ -93,6 +93,9 @@ _VF_ITER = 4
 #: compressor24_m07 before the descent: the same orders and errors as running every step, 19 % /
 #: 24 % fewer VF steps); a wave whose search then misses tol is searched again without it
 GIVE_UP = 3.0
+#: relocation steps of a descent probe (:func:`_descend`): on fan14 the probes that met tol
+#: did so within 2 steps (13 of 14; 9 with none), those that missed ran all 4 to 1-1.7 tol
+DESCENT_ITER = 2
 #: a pole's distance from the imaginary axis is at least RESOLVE × the local k spacing
 RESOLVE = 0.25
 
@@ -704,19 +707,23 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
                 got, hi_b = res, M
             else:
                 lo_b = M + 1
+        got = _descend(wave, got, min_poles)
+        hi_b = got[1].size
         if hi_b >= top or (guess is not None and hi_b > guess + 2):
             # only the cap met it, or far more poles than the wave before: fewer poles from the
             # full search's starts (AAA on y/p and y, Gustavsen's spread), by bisection from a few
             # below the wave before (compressor24_m07 waves 1, 4: 24 -> 13 and 19 -> 11 poles)
             lo_b = min_poles if guess is None else min(hi_b, max(min_poles, guess - 3))
+            found = None
             while lo_b < hi_b:
                 M = (lo_b + hi_b) // 2
                 res = wave.fit_order(M)
                 if res is not None and res[0] <= tol:
-                    got, hi_b = res, M
+                    found, hi_b = res, M
                 else:
                     lo_b = M + 1
-        got = _descend(wave, got, min_poles)
+            if found is not None:
+                got = _descend(wave, found, min_poles)
         # the order chosen, relocated on from its poles to the best iterate (the search stops
         # at the first iterate meeting tol; the states stay, the error falls)
         res = wave.relocate(got[1], 0.0)
@@ -753,7 +760,7 @@ def _descend(wave: _Wave, got, min_poles: int):
         drop = min(groups, key=lambda g: float(amp[g].sum()))
         if M - len(drop) < min_poles:
             break
-        res = wave.relocate(np.delete(a, drop), tol)
+        res = wave.relocate(np.delete(a, drop), tol, vf_iter=DESCENT_ITER)
         if res is None or res[0] > tol:
             break
         got = res
