@@ -17,7 +17,9 @@ without k = 0.  The rules, one place for all of them:
   Q(0), the plunge columns are then set to exactly zero there — a steady plunge of a thin
   blade changes no incidence, so it makes no steady force, for an airfoil and for a
   cascade at every β (linearised theory) — and the fit is made again, exact at that
-  anchor.  ``steady="free"`` keeps the first fit (A0 free everywhere);
+  anchor (the complex-pole family takes Q(0) from the AAA interpolant of the lowest points
+  across p = 0 instead of a first fit, :mod:`cascade_sim.rfa.continuation`; with noise it
+  makes the first fit too).  ``steady="free"`` keeps the first fit (A0 free everywhere);
   ``steady="extrapolate"`` anchors Q(0) on a polynomial trend of the lowest
   :data:`N_TREND` points of each influence coefficient L_r (real operators, eq.20):
   Re L_r(k) ≈ c₀ + c₁k + c₂k², L_r(0) = c₀.  That trend misses the k² ln k terms of the

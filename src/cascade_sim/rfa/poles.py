@@ -662,6 +662,9 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
     the bisection below finds any fewer); when none does, AAA's poles at the cap relocated
     by relaxed VF.  Then the fewest poles below the order met which, relocated from AAA's
     poles of their order, still meet tol (bisection over the order: the error falls with M).
+    The order met then descends (:func:`_descend`: the weakest pole dropped, the rest
+    relocated, while tol is met), and a relocation probe gives up once it is
+    :data:`GIVE_UP` × tol off after a step.
     The AAA run is on y/p for a model with the A1 p + A2 p² growth and Q(0) fixed, on y
     otherwise (the gust: y is proper; measured on fan14's gust, y/p needs more poles), and
     on the other of the two when the first misses at the cap (AAA's greedy run stagnates
