@@ -38,6 +38,22 @@ def _problem(obj) -> str | None:
     for p in inspect.signature(obj).parameters:
         if not re.search(rf"(^|[ ,*]){re.escape(p.lstrip('*'))}\b", text, re.M):
             return f"parameter {p} not documented"
+    return _order_problem(obj, text)
+
+
+def _order_problem(obj, text: str) -> str | None:
+    """The entries of ``Parameters`` in the signature's order (numpydoc; ``cs.fit`` listed
+    ``tol`` second, the signature has it last; found by hand, session 7).  An entry naming
+    several parameters (``starts, seed, method : ...``) takes the place of each."""
+    heads = [line for line in text.splitlines() if line.strip() and not line[0].isspace()]
+    entry: dict[str, int] = {}
+    for i, head in enumerate(heads):
+        for n in re.split(r"[ ,]+", head.split(" : ")[0].strip()):
+            entry.setdefault(n.lstrip("*"), i)
+    sig = [p.lstrip("*") for p in inspect.signature(obj).parameters]
+    for a, b in zip(sig, sig[1:]):
+        if a in entry and b in entry and entry[b] < entry[a]:
+            return f"parameter {b} documented before {a} (the signature's order is {sig})"
     return None
 
 
@@ -72,6 +88,39 @@ def test_the_check_sees_a_missing_parameter():
         """
 
     assert _problem(f) == "parameter b not documented"
+
+
+def test_the_check_sees_parameters_out_of_order():
+    def f(a, b, c):
+        """Summary.
+
+        Parameters
+        ----------
+        a, b : int
+        c : float
+            Text.
+
+        Returns
+        -------
+        int
+        """
+
+    def g(a, b, c):
+        """Summary.
+
+        Parameters
+        ----------
+        a : int
+        c : float
+        b : int
+
+        Returns
+        -------
+        int
+        """
+
+    assert _problem(f) is None
+    assert _problem(g) == "parameter c documented before b (the signature's order is ['a', 'b', 'c'])"
 
 
 @pytest.mark.parametrize("name", sorted(PUBLIC))

@@ -589,8 +589,6 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         ``"auto"`` (default): ``"roger-opt"`` when its motion fit is within 5 ``tol`` (every
         incompressible model, as before), ``"poles"`` otherwise: complex poles per travelling
         wave (:mod:`cascade_sim.rfa.poles`, docs/compressible.md).
-    tol : float, optional
-        Accuracy per wave of the complex-pole fit (default 0.01).
     lags : int
         Lag roots (lag states for minimum-state), 1-24.
     k_max : float, optional
@@ -603,6 +601,8 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         Overrides the model's aerodynamic operator.
     verbose : bool
         Print the report as it is computed.
+    tol : float, optional
+        Accuracy per wave of the complex-pole fit (default 0.01).
 
     Returns
     -------

@@ -611,6 +611,8 @@ def montecarlo(rotor: Rotor, source: AeroSource, rms: float, samples: int, base_
     parallel : bool, optional
         Without a client: True starts a LocalCluster (needs dask), False runs serially;
         default serial.
+    engine_order : int, optional
+        Also the forced-response amplification of each sample under this engine order.
     progress : callable(done, total), optional
         Called as batches finish.
     say : callable(str), optional
@@ -619,8 +621,6 @@ def montecarlo(rotor: Rotor, source: AeroSource, rms: float, samples: int, base_
     max_seconds, max_bytes : float or None
         Refuse (AnalysisError, before any work) a run estimated (:func:`estimate_montecarlo`)
         to take longer or hold more memory than this; None: no limit.
-    engine_order : int, optional
-        Also the forced-response amplification of each sample under this engine order.
     force : bool
         Run whatever the estimate (it is still reported through ``say``).
 

@@ -202,6 +202,8 @@ def modal_blade(kind: str, omega: NDArray, modal_mass: NDArray, damping: NDArray
 
     Parameters
     ----------
+    kind : str
+        ``"beam"`` or ``"modes"`` (where the modes came from).
     omega : (P,) natural frequencies, rad/s.
     modal_mass : (P,) modal masses of the shapes in ``stations`` (kg·m² per unit amplitude²).
     damping : (P,) hysteretic g per mode.
@@ -216,8 +218,6 @@ def modal_blade(kind: str, omega: NDArray, modal_mass: NDArray, damping: NDArray
         Index of the mode whose frequency is ω_R.
     span : float, optional
         L_R; default the sum of the strip widths.
-    kind : str
-        ``"beam"`` or ``"modes"`` (where the modes came from).
     names : tuple of str, optional
         The coordinates' names (default ``mode1``, ``mode2``, ...).
 

@@ -133,13 +133,13 @@ def reduced_statespace(rotor: Rotor, fit, lost: int | None, stations=None, name:
         The fitted aerodynamics (None: structure in vacuum).
     lost : int or None
         The blade removed.
-    stub : (float, float), optional
-        (μ_m, μ_k): blade ``lost`` keeps its coordinates as a root stub of μ_m M_j, μ_k K_j,
-        √(μ_m μ_k) C_j without aerodynamics (:func:`stub_factors`); None: its coordinates leave.
     stations : sequence of int, optional
         Stations whose plunge and pitch are outputs (default: the tip of a spanwise blade).
     name : str, optional
         The system's name.
+    stub : (float, float), optional
+        (μ_m, μ_k): blade ``lost`` keeps its coordinates as a root stub of μ_m M_j, μ_k K_j,
+        √(μ_m μ_k) C_j without aerodynamics (:func:`stub_factors`); None: its coordinates leave.
 
     Returns
     -------
