@@ -331,7 +331,7 @@ FLAGS = st.sampled_from([
 
 
 # ------------------------------------------------------------------ the contract
-LINE = re.compile(r"^cascade-sim: error: (--[a-z-]+: .+|\S.*?: \[.+?\] .+|\S.*?: lines? \d+.+|\S.*?: (not valid TOML|cannot read).+)$")
+LINE = re.compile(r"^cascade-sim: error: (--[a-z-]+: .+|\S.*?: \[.+?\] .+|\S.*?: lines? \d+.+|\S.*?: (not valid TOML|cannot read|the file is empty).+)$")
 # (a table file's "key" is its line: "t.csv: line 35: ...")
 
 

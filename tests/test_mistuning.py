@@ -701,15 +701,20 @@ def _cli(argv, capsys):
     return code, capsys.readouterr().err.strip().splitlines()
 
 
-@pytest.mark.parametrize("argv,words", [
-    (["mistune", str(MODELS / "fan14_incompressible.toml"), "--target-damping", "0", "--starts", "0"], ["--starts", "0"]),
-    (["mistune", str(MODELS / "fan14_incompressible.toml"), "--target-damping", "0", "--starts", "-3"], ["--starts", "-3"]),
+@pytest.mark.parametrize("argv,expected", [
+    (["mistune", str(MODELS / "fan14_incompressible.toml"), "--target-damping", "0", "--starts", "0"],
+     "--starts: value 0: expected an integer >= 1 (the number of optimisation starts)"),
+    (["mistune", str(MODELS / "fan14_incompressible.toml"), "--target-damping", "0", "--starts", "-3"],
+     "--starts: value -3: expected an integer >= 1 (the number of optimisation starts)"),
     (["montecarlo", str(MODELS / "fan14_incompressible.toml"), "--rms", "0.01", "--samples", "0", "--serial"],
-     ["--samples", "0"]),
+     "--samples: value 0: expected an integer >= 1 (the number of Monte Carlo samples)"),
+    (["montecarlo", str(MODELS / "fan14_incompressible.toml"), "--rms", "0.01", "--samples", "-3", "--serial"],
+     "--samples: value -3: expected an integer >= 1 (the number of Monte Carlo samples)"),
 ])
-def test_cli_refuses_counts_below_one(argv, words, capsys):
+def test_cli_refuses_counts_below_one(argv, expected, capsys):
+    # in the '--OPTION: ...' form of every other option error (was "--samples = -3: ...")
     code, err = _cli(argv, capsys)
-    assert code == 2 and len(err) == 1 and all(w in err[0] for w in words) and "integer >= 1" in err[0]
+    assert code == 2 and err == [f"cascade-sim: error: {expected}"], err
 
 
 def test_montecarlo_refuses_a_run_over_the_memory_limit(fan, cascade):
@@ -746,5 +751,5 @@ def test_library_refuses_zero_starts(fan, cascade, kernel):
     for call in (lambda: mt.optimal_mistuning(fan, cascade, 0.002, starts=0, kernel=kernel, verify_pk=False),
                  lambda: mt.worst_case_errors(kernel, None, None, 0.01, starts=0),
                  lambda: mt.max_margin(fan, cascade, 0.05, starts=0, kernel=kernel)):
-        with pytest.raises(AnalysisError, match="starts = 0: expected an integer >= 1"):
+        with pytest.raises(AnalysisError, match="^starts: value 0: expected an integer >= 1"):
             call()

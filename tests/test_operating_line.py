@@ -177,3 +177,22 @@ def test_api_campbell_reports_the_veerings(fan):
     st = fan[1]
     direct = brentq(lambda r: rotating_beam_modes(st, 1, r).omega[0] / (2 * np.pi) - 2 * r / 60, 1000, 2500)
     assert abs(c["rpm"] / direct - 1) < 1e-3, (c["rpm"], direct)
+
+
+def test_campbell_with_modes_at_speeds_prints_no_southwell_coefficients():
+    """A model with modes at several speeds was reported as "Southwell S = [0.0, 0.0, ...]"
+    (found by hand, session 7): false, since its frequencies are not Southwell's at all (the
+    eigenvalues of the interpolated M̂(Ω), K̂(Ω)) and they rise with speed, which S = 0 denies.
+    Reference (a limit): the spinning cantilever's 1F stiffens, f(Ω) > f(0) (here 39 Hz at
+    rest, the EO crossings' frequencies grow with their speed).  The report says where the
+    frequencies come from; the JSON's ``southwell`` is null; a Southwell model still prints S."""
+    import cascade_sim as cs
+
+    res = cs.campbell(ROOT / "models" / "fan_blade_speeds.toml")
+    f1 = sorted((c["rpm"], c["frequency_hz"]) for c in res["crossings"] if c["mode"] == "mode1")
+    assert len(f1) >= 3 and all(b[1] > a[1] for a, b in zip(f1, f1[1:])), f1   # stiffening: S = 0 was false
+    assert res["southwell"] is None
+    head = res.lines[0]
+    assert "Southwell S" not in head and "modes at 5 speeds of the file (no Southwell coefficients)" in head, head
+    beam = cs.campbell(ROOT / "models" / "fan_blade_beam.toml", speeds=[0.0, 1000.0])
+    assert beam["southwell"] == [2.0, 7.0, 0.3, 17.0] and "Southwell S = [2.0, 7.0, 0.3, 17.0]" in beam.lines[0]

@@ -492,6 +492,99 @@ def test_bad_station_value_is_shown_as_written(shipped, capsys, old, new, key, f
     assert "np." not in err and "float64" not in err
 
 
+def test_bad_mistuning_value_is_shown_as_written(tmp_path, capsys):
+    """``[mistuning] mass = [-1.5, ...]`` was reported as ``value np.float64(-1.5)`` (the
+    element of the parsed array; found by hand, session 7)."""
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_MODEL.replace('pattern = "alternate"\namplitude = 0.01', "mass = [-1.5, 0.0, 0.0, 0.0]"))
+    err = _one_line_error(capsys, main(["flutter", str(path)]), "small.toml", "mistuning.mass",
+                          "value -1.5 makes a blade's mass or stiffness non-positive")
+    assert "np." not in err and "float64" not in err
+
+
+@pytest.mark.parametrize("name", ["t.txt", "t", "t.csv.bak"])
+def test_aero_out_with_an_unknown_extension_is_refused_before_work(tmp_path, capsys, name):
+    """``aero --out t.txt`` wrote CSV into t.txt (the help says .csv or .json; found by hand,
+    session 7): refused before any work, naming --out, the value and the extensions, and
+    nothing written."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    out = tmp_path / name
+    err = _one_line_error(capsys, main(["aero", str(tmp_path / "small.toml"), "--out", str(out)]), "", None,
+                          "expected .csv or .json (the table's format)")
+    assert re.match(r"cascade-sim: error: --out: ", err) and repr(str(out)) in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["small.toml"]
+
+
+def test_aero_table_save_takes_the_extension_in_any_case_and_refuses_others(tmp_path):
+    """The API's ``.save``: ``.JSON`` is JSON (it was written as CSV, which read_table then
+    failed to read as JSON), another extension an OptionError naming --out, nothing written."""
+    import cascade_sim as cs
+    from cascade_sim.aero.table import read_table
+    from cascade_sim.errors import OptionError
+
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    res = cs.aero_table(tmp_path / "small.toml", k=[0.1, 0.2, 0.4, 0.8])
+    with pytest.raises(OptionError, match=r"^--out: .*'\.txt'; expected \.csv or \.json"):
+        res.save(tmp_path / "t.txt")
+    assert not (tmp_path / "t.txt").exists()
+    res.save(tmp_path / "t.JSON")
+    assert (tmp_path / "t.JSON").read_text().lstrip().startswith("{")
+    assert np.array_equal(read_table(tmp_path / "t.JSON").k, [0.1, 0.2, 0.4, 0.8])
+
+
+@pytest.mark.parametrize("argv", [
+    ["mistune", "{small}", "--target-damping", "-0.5"],
+    ["mistune", "{small}", "--target-damping", "1"],
+    ["mistune", "{small}", "--target-damping", "0.002", "--cost-curve=-0.001,0.002"],
+    ["montecarlo", "{small}", "--rms", "0.01", "--samples", "4", "--serial", "--pattern", "optimal",
+     "--target-damping", "-0.1"],
+])
+def test_negative_target_damping_is_refused(tmp_path, capsys, argv):
+    """``mistune --target-damping -0.5`` ran and gave an empty design (every mode already has
+    ζ > -0.5; found by hand, session 7).  A design buys margin: ζ̄ < 0 asks for flutter, so the
+    range is 0 <= ζ̄ < 1 (1 is critical damping); refused in the --OPTION form with the range."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    err = _one_line_error(capsys, main([a.replace("{small}", str(tmp_path / "small.toml")) for a in argv]), "",
+                          None, "is outside the range [0, 1) (the least damping ratio ζ̄ the design buys")
+    assert re.match(r"cascade-sim: error: --(target-damping|cost-curve): value -?[0-9.]+ is outside", err), err
+
+
+def test_api_negative_target_damping_is_refused(tmp_path):
+    """The Python API paths of the above: ``cs.mistune`` (a numpy scalar shown as a number,
+    not ``np.float64(-0.5)``) and the library's designs (``mt.optimal_mistuning``,
+    ``mt.alternate_mistuning``).  ζ̄ = 0 (the flutter boundary) is accepted."""
+    import cascade_sim as cs
+    import cascade_sim.mistuning as mt
+    from cascade_sim.aero import make_source
+    from cascade_sim.config import load_model
+    from cascade_sim.errors import AnalysisError, OptionError
+    from cascade_sim.rotor import Rotor
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_MODEL)
+    with pytest.raises(OptionError, match=r"^--target-damping: value -0\.5 is outside the range \[0, 1\)"):
+        cs.mistune(path, np.float64(-0.5))
+    model = load_model(path)
+    rotor, src = Rotor.from_model(model), make_source(model)
+    for fn in (mt.optimal_mistuning, mt.alternate_mistuning):
+        with pytest.raises(AnalysisError, match=r"^target_damping: value -0\.5 is outside the range \[0, 1\)"):
+            fn(rotor, src, -0.5, verify_pk=False)
+    assert mt.alternate_mistuning(rotor, src, 0.0, verify_pk=False).margin >= -1e-9
+
+
+@pytest.mark.parametrize("text, what", [("", "the file is empty;"),
+                                        ("# a comment\n\n   \n", "the file is empty of tables and keys")])
+@pytest.mark.parametrize("command", ["flutter", "run"])
+def test_empty_input_file_says_it_is_empty(tmp_path, capsys, text, what, command):
+    """An empty model file said "[rotor] missing table [rotor]" (found by hand, session 7):
+    it says the file is empty, naming it (a scenario file the same)."""
+    path = tmp_path / "e.toml"
+    path.write_text(text)
+    err = _one_line_error(capsys, main([command, str(path)]), "e.toml", None, what)
+    assert "[rotor]" not in err or command == "flutter"
+    assert "missing table" not in err, err
+
+
 @pytest.mark.parametrize("method", ["pk", "fixed-k"])
 def test_api_flutter_refuses_unknown_coordinates_for_every_method(tmp_path, method):
     """``cs.flutter(model, method="pk", coordinates="x")`` ran and ignored the typo (only

@@ -165,6 +165,20 @@ def test_near_resonance_is_flagged_and_varies_like_a_square_root():
         cs.k2l([beta], [kr])
 
 
+def test_exact_resonance_error_shows_the_point_as_written():
+    """The error at an exact resonance printed ``beta = np.float64(1.309) rad`` (numpy 2's repr
+    of an array element; found by hand, session 7): the point is shown as a number.  β = 5·2π/24
+    and k_res from the cut-on condition (:func:`resonance_k`, checked above)."""
+    cs = SubsonicCascade(0.9, 45.0, 0.7)
+    beta = 2 * math.pi * 5 / 24
+    kr = float(resonance_k(beta, 0.7, 0.9, 45.0, 2.0)[0])
+    with pytest.raises(AeroError) as exc:
+        cs.k2l([beta], [kr])
+    msg = str(exc.value)
+    assert f"beta = {beta:.6g} rad, k = {kr:.6g} (mach = 0.7, gap_chord = 0.9, stagger = 45 deg)" in msg, msg
+    assert "np." not in msg and "float64" not in msg
+
+
 def test_acoustic_power_is_outgoing_and_plane_waves_match_actuator_disc():
     # References: (i) radiation condition — the causal roots must carry energy away from the
     # row (Blokhintsev–Cantrell–Hart flux of each cut-on mode: W > 0 downstream, W < 0

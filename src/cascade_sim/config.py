@@ -185,10 +185,10 @@ def _mistuning_array(values: Any, key: str, n: int, file: str) -> np.ndarray:
         raise model_error(f"has {len(arr)} values, expected {n} (one per blade, [rotor] blades = {n})", file, key)
     a = np.asarray(arr, dtype=float)
     if np.any(a <= -1.0):
-        bad = a[a <= -1.0][0]
+        bad = float(a[a <= -1.0][0])
         raise model_error(f"value {bad!r} makes a blade's mass or stiffness non-positive (expected > -1)", file, key)
     if np.any(a > 10.0):
-        bad = a[a > 10.0][0]
+        bad = float(a[a > 10.0][0])
         raise model_error(f"value {bad!r} is outside the range (-1, 10] (a blade 11× heavier or stiffer "
                     "is not mistuning)", file, key)
     return a
@@ -495,16 +495,37 @@ def _steady_keys(aero_t: dict, file: str) -> dict:
         else:
             out[k] = finite_number(v, f"aero.{k}", file)
     return {"steady": (out["steady_lift_slope"], out["steady_moment_slope"])}
-def parse_toml(text: bytes | str, file: str) -> dict:
-    """Parse a TOML document; invalid TOML, non-UTF-8 text or arrays nested too deeply for
-    the parser are a :class:`ModelError` naming the file."""
+def parse_toml(text: bytes | str, file: str,
+               expected: str = "a model's tables [rotor], [blade], [flow], [aero]") -> dict:
+    """Parse a TOML document; invalid TOML, non-UTF-8 text, arrays nested too deeply for
+    the parser and an empty document (no table and no key: an empty file, or only comments
+    and blank lines) are a :class:`ModelError` naming the file.
+
+    Parameters
+    ----------
+    text : bytes or str
+        The document.
+    file : str
+        Its file, for the messages.
+    expected : str
+        What the file should hold, for the message of an empty one.
+
+    Returns
+    -------
+    dict
+        The parsed tables.
+    """
     try:
-        return tomllib.loads(text.decode("utf-8") if isinstance(text, bytes) else text)
+        data = tomllib.loads(text.decode("utf-8") if isinstance(text, bytes) else text)
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ModelError(f"not valid TOML: {exc}", file=file) from None
     except RecursionError:
         raise ModelError("not valid TOML for cascade_sim: arrays or tables nested too deeply "
                          "(no key takes more than two levels)", file=file) from None
+    if not data:
+        what = "empty" if not text.strip() else "empty of tables and keys (only comments or blank lines)"
+        raise ModelError(f"the file is {what}; expected {expected}", file=file)
+    return data
 
 
 def _flat_plate_geometry(aero_t: dict, sc: float, st: float, file: str) -> None:

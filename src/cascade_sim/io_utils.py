@@ -30,6 +30,9 @@ from .errors import ModelError, OptionError
 #: prefix of every temporary file or folder cascade_sim creates next to its outputs
 TMP_PREFIX = ".cascade-tmp-"
 
+#: the extensions of a coefficient table (``cascade-sim aero --out``, :func:`cascade_sim.aero.table.read_table`)
+TABLE_SUFFIXES = (".csv", ".json")
+
 
 def _tmp_prefix(name: str = "") -> str:
     return f"{TMP_PREFIX}{os.getpid()}-{name[:100]}"
@@ -494,6 +497,33 @@ def check_output_file(path: str | os.PathLike, option: str) -> Path:
         raise OptionError(f"{option}: the folder {str(p.parent)!r} does not exist (missing folders are not "
                           "created; create it first)")
     return p
+
+
+def check_suffix(path: str | os.PathLike, option: str, suffixes: tuple[str, ...], what: str) -> str:
+    """The extension of ``path`` (lower case) if it is one of ``suffixes``, else an
+    :class:`OptionError` naming the option, the value and the extensions accepted.
+
+    Parameters
+    ----------
+    path : path-like
+        The output file asked for.
+    option : str
+        The option it came from (``"--out"``).
+    suffixes : tuple of str
+        The extensions accepted, with their dot (``(".csv", ".json")``).
+    what : str
+        What the extension selects, for the message (``"the table's format"``).
+
+    Returns
+    -------
+    str
+        The extension, lower case: the format to write.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix not in suffixes:
+        got = f"the extension {Path(path).suffix!r}" if Path(path).suffix else "no extension"
+        raise OptionError(f"{option}: {str(path)!r} has {got}; expected {' or '.join(suffixes)} ({what})")
+    return suffix
 
 
 def check_output_dir(path: str | os.PathLike, option: str) -> Path:

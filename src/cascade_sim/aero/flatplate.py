@@ -631,7 +631,7 @@ class FlatPlateCascade(AeroSource):
         if np.any(bad):
             ib, ik = np.argwhere(bad)[0]
             raise AeroError(f"tandem resonance: k·s/b {'+' if sgn > 0 else '-'} beta ≡ 0 (mod 2π) at "
-                            f"beta = {bm[ib]!r}, k = {k[ik]!r} (gap_chord = {self.gap_chord}); the "
+                            f"beta = {float(bm[ib]):.6g}, k = {float(k[ik]):.6g} (gap_chord = {self.gap_chord:g}); the "
                             f"linear wake interaction of an infinite tandem row is singular there")
         J = per / den[:, :, None] - own_full[None]
         return (1j * k / (2 * np.pi))[None, :, None] * J

@@ -537,13 +537,13 @@ class SubsonicCascade(AeroSource):
         prox = self.resonance_proximity(beta, k)
         if np.any(prox < _RES_EXACT):
             ib, ik = np.argwhere(prox < _RES_EXACT)[0]
-            raise AeroError(f"acoustic resonance at beta = {beta[ib]!r} rad, k = {k[ik]!r} (mach = "
-                            f"{self.mach}, gap_chord = {self.gap_chord}, stagger = {self.stagger_deg} "
+            raise AeroError(f"acoustic resonance at beta = {float(beta[ib]):.6g} rad, k = {float(k[ik]):.6g} (mach = "
+                            f"{self.mach:g}, gap_chord = {self.gap_chord:g}, stagger = {self.stagger_deg:g} "
                             f"deg): a mode is exactly at cut-off and the linear theory is singular")
         near = prox < self.resonance_tol
         if np.any(near):
             warnings.warn(f"{int(near.sum())} of {near.size} (beta, k) points are within "
-                          f"proximity {self.resonance_tol} of an acoustic resonance (mach = {self.mach}); "
+                          f"proximity {self.resonance_tol:g} of an acoustic resonance (mach = {self.mach:g}); "
                           f"coefficients there vary like the square root of the distance",
                           AcousticResonanceWarning, stacklevel=2)
         bm = reduce_beta(beta)
@@ -555,8 +555,8 @@ class SubsonicCascade(AeroSource):
                 continue
             out[:, ik] = self._solve(bm, kk)[0]
         if not np.all(np.isfinite(out)):
-            raise AeroError(f"compressible cascade produced non-finite coefficients (mach={M}, "
-                            f"gap_chord={self.gap_chord}, stagger_deg={self.stagger_deg})")
+            raise AeroError(f"compressible cascade produced non-finite coefficients (mach={M:g}, "
+                            f"gap_chord={self.gap_chord:g}, stagger_deg={self.stagger_deg:g})")
         return out
 
     def _solve(self, bm: NDArray, kk: float):

@@ -559,7 +559,7 @@ class SupersonicCascade(AeroSource):
         if np.any(near) and kk > 0:
             ib, im = np.argwhere(near)[0]
             raise AeroError(f"acoustic resonance: upstream mode m = {im - 8} is at cut-off at "
-                            f"beta = {beta[ib]!r} rad, k = {kk:g} (M = {M:g}, stagger = "
+                            f"beta = {float(beta[ib]):.6g} rad, k = {kk:g} (M = {M:g}, stagger = "
                             f"{self.stagger_deg:g} deg, gap_chord = {self.gap_chord:g}; normalised "
                             f"discriminant {disc[ib, im]:.2e}); linear theory is singular there")
 
@@ -671,7 +671,7 @@ class SupersonicCascade(AeroSource):
         if np.any(bad):
             ib, ir = np.argwhere(bad)[0]
             raise AeroError(f"acoustic resonance: an upstream acoustic mode is at cut-off at beta = "
-                            f"{beta[ib]!r} rad, k = {kk:g} (phase advance {rates[ib, ir]:.1e} "
+                            f"{float(beta[ib]):.6g} rad, k = {kk:g} (phase advance {rates[ib, ir]:.1e} "
                             f"rad per blade, below {MIN_RATE:g}; M = {self.mach:g}, stagger = "
                             f"{self.stagger_deg:g} deg, gap_chord = {self.gap_chord:g}); linear "
                             f"theory is singular there")

@@ -27,6 +27,10 @@ from ..rotor import Rotor
 
 __all__ = ["mistune", "montecarlo"]
 
+#: printed after the range of a target margin ζ̄ (``--target-damping``, ``--cost-curve``): a
+#: design buys margin, so ζ̄ < 0 (asking for flutter) is refused
+_TARGET_UNIT = "(the least damping ratio ζ̄ the design buys; 0 is the flutter boundary)"
+
 
 def _load(model, source: AeroSource | None):
     """(Model, JSON label, Rotor, source) of a path or loaded model."""
@@ -96,8 +100,6 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
     pattern : {"optimal", "alternate"}
         Optimal (min ψ, eq.90a-91) or the smallest alternate ±Δ.
     kind : {"mass", "stiffness", "both"}
-    sided : {"two", "one"}
-        ± deviations, or added mass (stiffness) only (:func:`cascade_sim.mistuning.optimal_mistuning`).
     starts, seed, method : int, int, str
         Optimiser settings (:func:`cascade_sim.mistuning.optimal_mistuning`).
     verify_pk : bool
@@ -109,16 +111,17 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
         counts ``cost_curve_blades`` (the seed's Fig. 11; ``<name>_cost_curve.png``).
     cost_curve_blades : sequence of int
         Blade counts of the cost curve (default 12, 13, 14).
-    pk_correct : bool
-        Optimal pattern only: raise the kernel's target until the p-k margin meets ζ̄
-        (:func:`cascade_sim.mistuning.optimal_mistuning_pk`); default: report the p-k margin.
     scatter_rms : float, optional
         Also compute the degradation of the design and of the alternate design under
         manufacturing errors up to this RMS: worst case and Monte Carlo (``scatter_samples``)
         at 5 levels (Figs 15-16; ``<name>_degradation.png``).
     scatter_samples : int
         Monte Carlo samples per scatter level.
-
+    pk_correct : bool
+        Optimal pattern only: raise the kernel's target until the p-k margin meets ζ̄
+        (:func:`cascade_sim.mistuning.optimal_mistuning_pk`); default: report the p-k margin.
+    sided : {"two", "one"}
+        ± deviations, or added mass (stiffness) only (:func:`cascade_sim.mistuning.optimal_mistuning`).
     verbose : bool
         Print the report as it is computed (and progress bars on a terminal).
 
@@ -136,13 +139,14 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
     """
     if pattern not in ("optimal", "alternate"):
         raise AnalysisError(f"pattern = {pattern!r}: expected 'optimal' or 'alternate'")
-    target_damping = limits.check_number(target_damping, "--target-damping", -1.0, 1.0, "(damping ratio ζ̄)")
+    target_damping = limits.check_number(target_damping, "--target-damping", 0.0, 1.0, _TARGET_UNIT, high_open=True)
     starts = limits.check_number(starts, "--starts", integer=True)
     seed = limits.check_seed(seed)
     if scatter_rms is not None:
         scatter_rms = limits.check_number(scatter_rms, "--scatter-rms", 0.0, 1.0, "(fraction)")
     if cost_curve_targets is not None:
-        cost_curve_targets = limits.check_array(cost_curve_targets, "--cost-curve", -1.0, 1.0).tolist()
+        cost_curve_targets = limits.check_array(cost_curve_targets, "--cost-curve", 0.0, 1.0, _TARGET_UNIT,
+                                                high_open=True).tolist()
     check_count(starts, "--starts", "the number of optimisation starts")
     if scatter_rms is not None:
         check_count(scatter_samples, "scatter_samples", "Monte Carlo samples per scatter level")
@@ -277,8 +281,6 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
         (or the smallest reaching ``target_damping``), optimal for ``target_damping``,
         random with RMS ``amplitude`` (seeded by ``seed``), or read from ``measured_file``
         (blade frequencies or masses, :func:`cascade_sim.mistuning.measured_pattern`).
-    measured_file, measured_quantity : str
-        For ``pattern="measured"``: the file and ``"frequency"`` or ``"mass"``.
     kind : {"mass", "stiffness", "both"}
         What the errors (and a designed pattern) act on.
     target_damping : float, optional
@@ -292,10 +294,6 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
     scheduler : str, optional
         Address of a running Dask scheduler (``tcp://host:8786``); unreachable within
         ``timeout`` s → AnalysisError.
-    timeout : float
-        Seconds to wait for the scheduler.
-    source : AeroSource, optional
-        Overrides the model's aerodynamic operator.
     parallel : bool
         Without ``scheduler``: True (default) starts a Dask LocalCluster when dask is
         installed, else runs serially and says so; False runs serially.
@@ -303,6 +301,12 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
         Also compute the forced-response amplification under this engine-order gust
         (aerodynamics at the forcing frequency, :class:`cascade_sim.mistuning.ForcedKernel`);
         None skips it.
+    timeout : float
+        Seconds to wait for the scheduler.
+    source : AeroSource, optional
+        Overrides the model's aerodynamic operator.
+    measured_file, measured_quantity : str
+        For ``pattern="measured"``: the file and ``"frequency"`` or ``"mass"``.
     force : bool
         Run even when the estimated time or memory is over the limits of
         :func:`cascade_sim.mistuning.montecarlo` (``--force``).
@@ -327,8 +331,8 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
     seed = limits.check_seed(seed)
     engine_order = limits.check_number(engine_order, "--engine-order", 0, limits.MAX_ENGINE_ORDER, integer=True,
                                        none=True)
-    for name, v in (("--target-damping", target_damping), ("--amplitude", amplitude)):
-        limits.check_number(v, name, -1.0, 1.0, none=True)
+    limits.check_number(target_damping, "--target-damping", 0.0, 1.0, _TARGET_UNIT, high_open=True, none=True)
+    limits.check_number(amplitude, "--amplitude", -1.0, 1.0, none=True)
     model, label, rotor, src = _load(model, source)
     N = rotor.n_blades
     eps0, dlt0 = np.asarray(model.mass_mistuning, float), np.asarray(model.stiffness_mistuning, float)

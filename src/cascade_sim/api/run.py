@@ -24,7 +24,7 @@ from ..aero.table import AeroTable
 from ..assembly.campbell import assembly_campbell, rotor_frequencies, sector_frequencies, zzenf_at
 from ..fmu.crosscheck import write_crosscheck_files
 from ..fmu.export import read_model_data
-from ..io_utils import ResultFolder, check_output_dir
+from ..io_utils import TABLE_SUFFIXES, ResultFolder, check_output_dir, check_suffix
 from ..plots.assembly import campbell_figure, zzenf_diagram
 from ..plots.disturbances import extra_plots
 from ..plots.figures import aero_plots, campbell_plot, transient_plots
@@ -83,7 +83,8 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
     Result
         ``data``: ``kind`` (``"table"`` or ``"modal_table"``), ``beta_deg``, ``k``; ``.table``
         is the :class:`~cascade_sim.aero.table.AeroTable` (or ``ModalTable``); ``.save(path)``
-        writes it (CSV, or JSON for an AeroTable) and returns the path.
+        writes it (``.csv``, or ``.json`` for an AeroTable; another extension is an
+        :class:`~cascade_sim.errors.OptionError` naming ``--out``) and returns the path.
     """
     say = Log(verbose)
     model, label = as_model(model)
@@ -109,7 +110,7 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
 
         def save(path: PathLike) -> Path:
             path = Path(path)
-            if path.suffix == ".json":
+            if check_suffix(path, "--out", TABLE_SUFFIXES, "the table's format") == ".json":
                 raise AeroError(f"{path}: a modal table is written as CSV (expected a .csv path)")
             path.parent.mkdir(parents=True, exist_ok=True)
             table.to_csv(path, description=f"{model.name}: {model.aero.model} by strip theory")
@@ -130,8 +131,9 @@ def aero_table(model, k: str | Sequence[float] | None = None, verbose: bool = Fa
 
     def save(path: PathLike) -> Path:
         path = Path(path)
+        suffix = check_suffix(path, "--out", TABLE_SUFFIXES, "the table's format")
         path.parent.mkdir(parents=True, exist_ok=True)
-        (table.to_json if path.suffix == ".json" else table.to_csv)(path)
+        (table.to_json if suffix == ".json" else table.to_csv)(path)
         say(f"wrote {path}: {beta.size} interblade phases × {k.size} reduced frequencies, "
             f"elastic axis a = {model.blade.elastic_axis:g}, gust reference {source.gust_reference}")
         for n in notes:
@@ -423,7 +425,9 @@ def campbell(model, speeds: Sequence[float] | None = None, engine_orders: Sequen
     with ``assembly`` the coupled bladed disk's (every nodal diameter, :mod:`cascade_sim.assembly.campbell`).
 
     Centrifugal stiffening ω_p² = ω_p0² + S_p Ω² (Southwell coefficients S_p of ``[speed]``;
-    :func:`cascade_sim.structure.speed.campbell`); a crossing where f_p(Ω) = E·Ω/60.
+    :func:`cascade_sim.structure.speed.campbell`), or, with modes at several speeds
+    (``[speed] file``, :mod:`cascade_sim.structure.modal_family`), the eigenvalues of the
+    interpolated M̂(Ω), K̂(Ω) (no Southwell coefficients); a crossing where f_p(Ω) = E·Ω/60.
 
     Parameters
     ----------
@@ -445,8 +449,8 @@ def campbell(model, speeds: Sequence[float] | None = None, engine_orders: Sequen
     -------
     Result
         The command's JSON fields: ``rpm``, ``modes``, ``frequency_hz`` (speeds × modes),
-        ``engine_orders``, ``crossings``, ``southwell``, ``operating_range``, ``margin`` and
-        ``assembly``.
+        ``engine_orders``, ``crossings``, ``southwell`` (None with modes at several speeds),
+        ``operating_range``, ``margin`` and ``assembly``.
     """
     say = Log(verbose)
     if engine_orders is not None:
@@ -465,10 +469,16 @@ def campbell(model, speeds: Sequence[float] | None = None, engine_orders: Sequen
     eos = [int(e) for e in engine_orders] if engine_orders is not None and len(engine_orders) else list(range(1, 9))
     data = _campbell(rotor, rpm, eos)
     data["model"] = model.name
-    data["southwell"] = (rotor.southwell.tolist() if rotor.southwell is not None else [0.0] * rotor.n_dof)
+    # the speed model: Southwell coefficients, or the modes of a file at several speeds (then
+    # there are no coefficients: the frequencies are the eigenvalues of the interpolated M̂(Ω), K̂(Ω))
+    data["southwell"] = (None if rotor.speed_modes is not None else
+                         rotor.southwell.tolist() if rotor.southwell is not None else [0.0] * rotor.n_dof)
     if model.speed and "rpm" in model.speed:
         data["operating_range"] = [float(model.speed["rpm"][0]), float(model.speed["rpm"][-1])]
-    say(f"{model.name}: {rotor.n_dof} blade coordinates {list(rotor.dofs)}, Southwell S = {data['southwell']}, "
+    speed_model = (f"Southwell S = {data['southwell']}" if data["southwell"] is not None else
+                   f"frequencies from the modes at {rotor.speed_modes.rpm.size} speeds of the file (no Southwell "
+                   "coefficients)")
+    say(f"{model.name}: {rotor.n_dof} blade coordinates {list(rotor.dofs)}, {speed_model}, "
         f"speeds {rpm[0]:g}..{rpm[-1]:g} rpm, engine orders {eos}")
     say(f"{'mode':>8} {'EO':>4} {'rpm':>12} {'f (Hz)':>12}")
     for c in data["crossings"]:

@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import CascadeSimError
-from ..io_utils import check_output_dir, check_output_file, printer
+from ..io_utils import TABLE_SUFFIXES, check_output_dir, check_output_file, check_suffix, printer
 from ..options import argparse_list, parse_range
 from .output import write_result
 from ..verification.cli import register as _register_verify
@@ -49,7 +49,7 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
     ----------
     model_path : str
         The model TOML file.
-    method, velocity, sweep_velocity, coordinates, fit_options
+    method, velocity, sweep_velocity, coordinates
         As :func:`cascade_sim.api.core.flutter`.
     json_path : str, optional
         Where to write the JSON (atomic, strict).
@@ -57,6 +57,8 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
         Folder of the figures.
     quiet : bool
         Print nothing.
+    fit_options : dict, optional
+        As :func:`cascade_sim.api.core.flutter`.
 
     Returns
     -------
@@ -79,14 +81,16 @@ def run_fit(model_path: str, method: str = "auto", lags: int = 4, k_max: float |
     ----------
     model_path : str
         The model TOML file.
-    method, lags, k_max, steady, noise, tol
+    method, lags, k_max
         As :func:`cascade_sim.api.core.fit`.
-    json_path : str, optional
-        Where to write the JSON (atomic, strict).
     plot_dir : str, optional
         Folder of the figures.
+    json_path : str, optional
+        Where to write the JSON (atomic, strict).
     quiet : bool
         Print nothing.
+    steady, noise, tol
+        As :func:`cascade_sim.api.core.fit`.
 
     Returns
     -------
@@ -321,7 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     mt = sub.add_parser("mistune", help="mistuning that buys a stability margin (optimal or alternate)")
     mt.add_argument("model", help="model file (TOML)")
-    mt.add_argument("--target-damping", type=float, required=True, help="ζ̄, the margin every mode must have")
+    mt.add_argument("--target-damping", type=float, required=True,
+                    help="ζ̄, the margin every mode must have (a damping ratio, 0 <= ζ̄ < 1)")
     mt.add_argument("--pattern", default="optimal", choices=["optimal", "alternate"],
                     help="mistuning pattern to design (default optimal)")
     mt.add_argument("--kind", default="mass", choices=["mass", "stiffness", "both"],
@@ -347,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="nominal pattern the scatter is added to (default: the model's)")
     mc.add_argument("--kind", default="mass", choices=["mass", "stiffness"], help="what the scatter acts on")
     mc.add_argument("--amplitude", type=float, help="amplitude of an alternate pattern")
-    mc.add_argument("--target-damping", type=float, help="ζ̄ for an optimal pattern")
+    mc.add_argument("--target-damping", type=float, help="ζ̄ for an optimal pattern (0 <= ζ̄ < 1)")
     mc.add_argument("--measured", metavar="FILE", help="file of measured blade frequencies (pattern measured)")
     mc.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler; default a LocalCluster")
     mc.add_argument("--serial", action="store_true", help="do not use dask")
@@ -436,6 +441,8 @@ def check_outputs(args: argparse.Namespace) -> None:
             if cmd == "export-fmu" and Path(args.out).is_dir():
                 continue  # export-fmu -o DIR writes DIR/<model name>.fmu
             check_output_file(getattr(args, attr), opt)
+    if args.command == "aero":   # the extension picks the format: refuse one that is neither
+        check_suffix(args.out, "--out", TABLE_SUFFIXES, "the table's format")
     for cmd, attr, opt in _OUTPUT_DIRS:
         if args.command == cmd and getattr(args, attr, None):
             check_output_dir(getattr(args, attr), opt)

@@ -31,9 +31,11 @@ def check_rms(rms: float, name: str = "rms") -> float:
 
 
 def check_count(value, name: str, what: str) -> int:
-    """An integer >= 1 (``what`` says what it counts, for the message)."""
+    """An integer >= 1 (``what`` says what it counts, for the message), refused in the
+    ``NAME: value V: expected ...`` form of every option error (``--samples: value -3: ...``)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise AnalysisError(f"{name} = {value!r}: expected an integer >= 1 ({what})")
+        shown = value.item() if isinstance(value, np.generic) else value
+        raise AnalysisError(f"{name}: value {shown!r}: expected an integer >= 1 ({what})")
     return int(value)
 
 
@@ -43,13 +45,20 @@ def check_kind(kind: str) -> str:
     return kind
 
 
-def check_target(z: float) -> float:
+#: the range of a design's target margin ζ̄: 0 (the flutter boundary) up to, not including, 1
+#: (critical damping); a negative ζ̄ would ask for flutter, which no design buys
+TARGET_RANGE = "[0, 1) (the least damping ratio ζ̄ the design buys; 0 is the flutter boundary)"
+
+
+def check_target(z: float, name: str = "target_damping") -> float:
+    """A design's target margin ζ̄: a finite damping ratio 0 <= ζ̄ < 1 (:data:`TARGET_RANGE`)."""
+    shown = z.item() if isinstance(z, np.generic) else z
     try:
         zz = float(z)
     except (TypeError, ValueError):
-        raise AnalysisError(f"target_damping = {z!r}: expected a finite damping ratio in (-1, 1)") from None
-    if not math.isfinite(zz) or not -1 < zz < 1:
-        raise AnalysisError(f"target_damping = {z!r}: expected a finite damping ratio in (-1, 1)")
+        raise AnalysisError(f"{name}: value {shown!r}: expected a finite damping ratio in {TARGET_RANGE}") from None
+    if not math.isfinite(zz) or not 0.0 <= zz < 1.0:
+        raise AnalysisError(f"{name}: value {shown!r} is outside the range {TARGET_RANGE}")
     return zz
 
 

@@ -155,7 +155,7 @@ def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicMode
         bad = (v != np.round(v)) | (v < (0 if c == "nodal_diameter" else 1)) | (v > hi)
         if np.any(bad):
             i = int(np.argmax(bad))
-            raise _fail(path, f"column {c!r}, row {i + 1}: value {v[i]!r} is not an integer in "
+            raise _fail(path, f"column {c!r}, row {i + 1}: value {float(v[i]):.15g} is not an integer in "
                               f"{0 if c == 'nodal_diameter' else 1}..{hi} ({n_blades} blades of {n_dof} coordinates)")
     if np.any(cols["frequency"] <= 0) or np.any(mm <= 0):
         raise _fail(path, "frequencies (Hz) and modal masses must be > 0")
@@ -182,8 +182,8 @@ def read_cyclic_modes(path: str | Path, n_blades: int, n_dof: int) -> CyclicMode
         back = store[idx[0], idx[1]]
         if not np.allclose(back, v, rtol=1e-12, atol=0):
             i = int(np.argmax(~np.isclose(back, v, rtol=1e-12, atol=0)))
-            raise _fail(path, f"row {i + 1}: {name} {v[i]!r} differs from the other rows of nodal diameter "
-                              f"{idx[0][i]}, mode {idx[1][i] + 1} ({back[i]!r}); give one value per mode")
+            raise _fail(path, f"row {i + 1}: {name} {float(v[i])!r} differs from the other rows of nodal diameter "
+                              f"{idx[0][i]}, mode {idx[1][i] + 1} ({float(back[i])!r}); give one value per mode")
     for n in {0, n_blades / 2} & set(range(n_nd)):
         n = int(n)
         scale = np.abs(shapes[n]).max(axis=0, keepdims=True)  # per mode

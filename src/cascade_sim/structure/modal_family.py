@@ -260,7 +260,7 @@ class SpeedModel:
         """(M̂(Ω), K̂(Ω)) at a speed inside the family's range (AnalysisError outside)."""
         lo, hi = self.rpm[0], self.rpm[-1]
         if not (np.isfinite(rpm) and lo - 1e-9 * max(1.0, hi) <= rpm <= hi + 1e-9 * max(1.0, hi)):
-            raise AnalysisError(f"rotor speed {rpm!r} rpm lies outside the modes' speeds [{lo:g}, {hi:g}] rpm "
+            raise AnalysisError(f"rotor speed {float(rpm):g} rpm lies outside the modes' speeds [{lo:g}, {hi:g}] rpm "
                                 "(the family is not extrapolated)")
         if self.rpm.size == 1:
             return self.mass[0], self.stiffness[0]

@@ -219,7 +219,7 @@ def read_sector_modes(path: str | Path, n_blades: int, n_blade_dofs: int) -> Sec
         bad = (v != np.round(v)) | (v < lo) | (v > hi)
         if np.any(bad):
             i = int(np.argmax(bad))
-            raise fail(f"column {c!r}, row {i + 1}: value {v[i]!r} is not an integer in {lo}..{hi}")
+            raise fail(f"column {c!r}, row {i + 1}: value {float(v[i]):.15g} is not an integer in {lo}..{hi}")
     if np.any(cols["frequency"] <= 0) or np.any(mm <= 0):
         raise fail("frequencies (Hz) and modal masses must be > 0")
     idx = (cols["nodal_diameter"].astype(int), cols["mode"].astype(int) - 1, cols["dof"].astype(int) - 1)

@@ -692,7 +692,7 @@ def load_scenario(path: str | Path, **changes: Any) -> Scenario:
     ``changes`` replace keys of its ``[scenario]`` table before validation."""
     path = Path(path)
     text = read_text(path, "scenario file")
-    data = parse_toml(text, str(path))
+    data = parse_toml(text, str(path), "a [scenario] table and its [[disturbance]] tables")
     if changes:
         if not isinstance(data.get("scenario"), dict):
             raise ModelError("no [scenario] table to change", file=str(path), key="scenario")
