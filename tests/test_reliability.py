@@ -366,6 +366,244 @@ def test_every_command_help_formats(capsys):
     assert len(subs.choices) >= 14
 
 
+#: every command's most obvious mistaken use that argparse itself refuses: a missing
+#: positional or required option, or an option's value of the wrong type
+_MISTAKES = {
+    "flutter": ["flutter", "m.toml", "--velocity", "abc"],
+    "fit": ["fit", "m.toml", "--lags", "x"],
+    "aero": ["aero", "m.toml"],
+    "run": ["run"],
+    "mistune": ["mistune", "m.toml", "--target-damping", "abc"],
+    "montecarlo": ["montecarlo", "m.toml", "--rms", "0.01", "--samples", "1.5"],
+    "export-fmu": ["export-fmu", "m.toml", "-o", "x.fmu", "--step", "abc"],
+    "cosim": ["cosim", "s.toml"],
+    "campbell": ["campbell", "m.toml", "--engine-orders", "1,x"],
+    "modes": ["modes", "m.toml", "--seed", "x"],
+    "response": ["response", "m.toml", "--engine-order", "x"],
+    "map": ["map", "m.toml", "--speeds", "1:2:3", "--flow", "1:2:3", "--batch", "x"],
+    "verify": ["verify", "--case"],
+    "demo": ["demo", "--out"],
+}
+
+
+@pytest.mark.parametrize("argv", [v for v in _MISTAKES.values()]
+                         + [[c] for c in _MISTAKES if c not in ("verify", "demo")]
+                         + [[], ["nosuchcommand"], ["verify", "extra"]],
+                         ids=lambda a: " ".join(a) or "(none)")
+def test_command_line_mistake_is_one_line_exit_2(capsys, argv):
+    """A mistaken command line (argparse's own refusals) is one line and exit 2, as every
+    other error: argparse printed its whole usage block first (up to 11 lines for
+    ``montecarlo``, found by hand, session 7), so the error was the last of many lines."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    err = capsys.readouterr().err
+    assert exc.value.code == 2, err
+    assert len(err.strip().splitlines()) == 1, err
+    command = argv[0] if argv and argv[0] in _MISTAKES and argv != ["verify", "extra"] else ""
+    assert err.startswith("cascade-sim: error: " + (f"{command}: " if command else "")), err
+    assert "--help' lists the options" in err and "usage:" not in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("bad", ["missing", "misspelt"])
+def test_demo_refuses_a_bad_scenario_before_any_work(tmp_path, capsys, bad):
+    """``demo --scenarios`` with a missing or misspelt scenario file ran the whole flutter
+    analysis, the table and the fit (writing their files) and only then refused the scenario
+    (found by hand, session 7); now the scenarios are read first."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    scen = tmp_path / "impact.toml"
+    if bad == "misspelt":
+        scen.write_text(_sub(IMPACT, r"^duration = 0.004", "duraton = 0.004"))
+    out = tmp_path / "out"
+    rc = main(["demo", str(tmp_path / "small.toml"), "--out", str(out), "--quiet", "--scenarios", str(scen)])
+    _one_line_error(capsys, rc, "impact.toml", "scenario.duraton" if bad == "misspelt" else None,
+                    "unknown key" if bad == "misspelt" else "cannot read scenario file")
+    assert not out.exists() or not any(out.iterdir()), sorted(p.name for p in out.iterdir())
+
+
+@pytest.mark.parametrize("option, value, fragment", [("--step", "-1", "--step: value -1"),
+                                                      ("--step", "nan", "--step: value nan is not finite")])
+def test_export_fmu_step_refused_with_its_option_before_the_fit(tmp_path, capsys, monkeypatch, option, value,
+                                                                 fragment):
+    """``export-fmu --step -1`` fitted the aerodynamics and then said "step must be positive
+    and finite" without naming the option; the API's ``step="abc"`` raised float()'s bare
+    ValueError (found by hand, session 7).  Now both are checked before any work."""
+    import cascade_sim.fmu.rotor as fmu_rotor
+
+    def no_fit(*a, **k):
+        raise AssertionError("the fit ran before the step was checked")
+
+    monkeypatch.setattr(fmu_rotor, "fit_rotor_aero", no_fit)
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    rc = main(["export-fmu", str(tmp_path / "small.toml"), "-o", str(tmp_path / "x.fmu"), option, value, "--quiet"])
+    _one_line_error(capsys, rc, "", None, fragment)
+    assert not (tmp_path / "x.fmu").exists()
+
+
+def test_api_wrong_types_are_type_errors_naming_the_parameter(tmp_path, monkeypatch):
+    """reliability.md: a bad type is an InputTypeError (a TypeError) naming the parameter.
+    ``cs.export_fmu(step="abc")`` raised float()'s ValueError, ``cs.fit(tol="x")`` an
+    OptionError (a ValueError), ``cs.export_fmu(fmi="4.0")`` only after the fit."""
+    import cascade_sim as cs
+    import cascade_sim.fmu.rotor as fmu_rotor
+    from cascade_sim.errors import InputTypeError, OptionError
+
+    monkeypatch.setattr(fmu_rotor, "fit_rotor_aero", lambda *a, **k: pytest.fail("fit before the check"))
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    model = str(tmp_path / "small.toml")
+    with pytest.raises(InputTypeError, match="--step"):
+        cs.export_fmu(model, tmp_path / "x.fmu", step="abc")
+    with pytest.raises(OptionError, match="--fmi"):
+        cs.export_fmu(model, tmp_path / "x.fmu", fmi="4.0")
+    with pytest.raises(InputTypeError, match="--tol"):
+        cs.fit(model, tol="x")
+    with pytest.raises(OptionError, match="--tol"):
+        cs.fit(model, tol=2.0)
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["montecarlo", "{small}", "--rms", "-0.01", "--samples", "10", "--serial"], "--rms: value -0.01: expected a finite number >= 0"),
+    (["montecarlo", "{small}", "--rms", "0.01", "--samples", "10", "--serial", "--pattern", "measured"],
+     "--measured: --pattern measured needs the file"),
+    (["map", str(ROOT / "models" / "fan_blade_speeds.toml"), "--speeds", "1500:3800:2", "--flow", "0.3:0.9:2",
+      "--mach-threshold", "-1"], "--mach-threshold: expected a number >= 0"),
+])
+def test_bad_option_value_names_the_option(tmp_path, capsys, argv, fragment):
+    """The README: "a bad value is one line naming ... the option".  These three named the
+    API's parameter instead (``rms = -0.01``, ``needs measured_file``, ``mach_threshold must
+    be >= 0``; found by hand, session 7); now as every other, ``--OPTION: ...``."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    rc = main([a.replace("{small}", str(tmp_path / "small.toml")) for a in argv])
+    err = _one_line_error(capsys, rc, "", None, fragment)
+    assert re.match(r"cascade-sim: error: --[a-z-]+: ", err), err   # test_fuzz's form of an option's error
+
+
+@pytest.mark.parametrize("old, new, key, fragment", [
+    ("mass = [4.46544", "mass = [-4.46544", "stations.mass", "value -4.46544 must be > 0"),
+    ("semi_chord = [", "semi_chord = [-", "stations.semi_chord", "must be > 0"),
+])
+def test_bad_station_value_is_shown_as_written(shipped, capsys, old, new, key, fragment):
+    """A negative station mass was reported as ``value np.float64(-4.46544)`` (numpy 2's repr
+    of the element; found by hand, session 7): the value is shown as the file has it."""
+    path = shipped / "models" / "fan_blade_beam.toml"
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new, 1))
+    err = _one_line_error(capsys, main(["campbell", str(path)]), "fan_blade_beam.toml", key, fragment)
+    assert "np." not in err and "float64" not in err
+
+
+def test_bad_mistuning_value_is_shown_as_written(tmp_path, capsys):
+    """``[mistuning] mass = [-1.5, ...]`` was reported as ``value np.float64(-1.5)`` (the
+    element of the parsed array; found by hand, session 7)."""
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_MODEL.replace('pattern = "alternate"\namplitude = 0.01', "mass = [-1.5, 0.0, 0.0, 0.0]"))
+    err = _one_line_error(capsys, main(["flutter", str(path)]), "small.toml", "mistuning.mass",
+                          "value -1.5 makes a blade's mass or stiffness non-positive")
+    assert "np." not in err and "float64" not in err
+
+
+@pytest.mark.parametrize("name", ["t.txt", "t", "t.csv.bak"])
+def test_aero_out_with_an_unknown_extension_is_refused_before_work(tmp_path, capsys, name):
+    """``aero --out t.txt`` wrote CSV into t.txt (the help says .csv or .json; found by hand,
+    session 7): refused before any work, naming --out, the value and the extensions, and
+    nothing written."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    out = tmp_path / name
+    err = _one_line_error(capsys, main(["aero", str(tmp_path / "small.toml"), "--out", str(out)]), "", None,
+                          "expected .csv or .json (the table's format)")
+    assert re.match(r"cascade-sim: error: --out: ", err) and repr(str(out)) in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["small.toml"]
+
+
+def test_aero_table_save_takes_the_extension_in_any_case_and_refuses_others(tmp_path):
+    """The API's ``.save``: ``.JSON`` is JSON (it was written as CSV, which read_table then
+    failed to read as JSON), another extension an OptionError naming --out, nothing written."""
+    import cascade_sim as cs
+    from cascade_sim.aero.table import read_table
+    from cascade_sim.errors import OptionError
+
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    res = cs.aero_table(tmp_path / "small.toml", k=[0.1, 0.2, 0.4, 0.8])
+    with pytest.raises(OptionError, match=r"^--out: .*'\.txt'; expected \.csv or \.json"):
+        res.save(tmp_path / "t.txt")
+    assert not (tmp_path / "t.txt").exists()
+    res.save(tmp_path / "t.JSON")
+    assert (tmp_path / "t.JSON").read_text().lstrip().startswith("{")
+    assert np.array_equal(read_table(tmp_path / "t.JSON").k, [0.1, 0.2, 0.4, 0.8])
+
+
+@pytest.mark.parametrize("argv", [
+    ["mistune", "{small}", "--target-damping", "-0.5"],
+    ["mistune", "{small}", "--target-damping", "1"],
+    ["mistune", "{small}", "--target-damping", "0.002", "--cost-curve=-0.001,0.002"],
+    ["montecarlo", "{small}", "--rms", "0.01", "--samples", "4", "--serial", "--pattern", "optimal",
+     "--target-damping", "-0.1"],
+])
+def test_negative_target_damping_is_refused(tmp_path, capsys, argv):
+    """``mistune --target-damping -0.5`` ran and gave an empty design (every mode already has
+    ζ > -0.5; found by hand, session 7).  A design buys margin: ζ̄ < 0 asks for flutter, so the
+    range is 0 <= ζ̄ < 1 (1 is critical damping); refused in the --OPTION form with the range."""
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    err = _one_line_error(capsys, main([a.replace("{small}", str(tmp_path / "small.toml")) for a in argv]), "",
+                          None, "is outside the range [0, 1) (the least damping ratio ζ̄ the design buys")
+    assert re.match(r"cascade-sim: error: --(target-damping|cost-curve): value -?[0-9.]+ is outside", err), err
+
+
+def test_api_negative_target_damping_is_refused(tmp_path):
+    """The Python API paths of the above: ``cs.mistune`` (a numpy scalar shown as a number,
+    not ``np.float64(-0.5)``) and the library's designs (``mt.optimal_mistuning``,
+    ``mt.alternate_mistuning``).  ζ̄ = 0 (the flutter boundary) is accepted."""
+    import cascade_sim as cs
+    import cascade_sim.mistuning as mt
+    from cascade_sim.aero import make_source
+    from cascade_sim.config import load_model
+    from cascade_sim.errors import AnalysisError, OptionError
+    from cascade_sim.rotor import Rotor
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_MODEL)
+    with pytest.raises(OptionError, match=r"^--target-damping: value -0\.5 is outside the range \[0, 1\)"):
+        cs.mistune(path, np.float64(-0.5))
+    model = load_model(path)
+    rotor, src = Rotor.from_model(model), make_source(model)
+    for fn in (mt.optimal_mistuning, mt.alternate_mistuning):
+        with pytest.raises(AnalysisError, match=r"^target_damping: value -0\.5 is outside the range \[0, 1\)"):
+            fn(rotor, src, -0.5, verify_pk=False)
+    assert mt.alternate_mistuning(rotor, src, 0.0, verify_pk=False).margin >= -1e-9
+
+
+@pytest.mark.parametrize("text, what", [("", "the file is empty;"),
+                                        ("# a comment\n\n   \n", "the file is empty of tables and keys")])
+@pytest.mark.parametrize("command", ["flutter", "run"])
+def test_empty_input_file_says_it_is_empty(tmp_path, capsys, text, what, command):
+    """An empty model file said "[rotor] missing table [rotor]" (found by hand, session 7):
+    it says the file is empty, naming it (a scenario file the same)."""
+    path = tmp_path / "e.toml"
+    path.write_text(text)
+    err = _one_line_error(capsys, main([command, str(path)]), "e.toml", None, what)
+    assert "[rotor]" not in err or command == "flutter"
+    assert "missing table" not in err, err
+
+
+@pytest.mark.parametrize("method", ["pk", "fixed-k"])
+def test_api_flutter_refuses_unknown_coordinates_for_every_method(tmp_path, method):
+    """``cs.flutter(model, method="pk", coordinates="x")`` ran and ignored the typo (only
+    fixed-k checked it; found by hand, session 7)."""
+    import cascade_sim as cs
+    from cascade_sim.errors import OptionError
+
+    (tmp_path / "small.toml").write_text(SMALL_MODEL)
+    with pytest.raises(OptionError, match="--coordinates: expected one of blade, travelling"):
+        cs.flutter(str(tmp_path / "small.toml"), method=method, coordinates="travelling-wave")
+
+
+def test_every_command_has_a_mistake_case():
+    import argparse
+
+    subs = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(subs.choices) == set(_MISTAKES)
+
+
 # ------------------------------------------------------------------ results
 def _run_small(tmp_path, scenario_text: str, name: str, out: Path, extra=()) -> int:
     (tmp_path / "small.toml").write_text(SMALL_MODEL)

@@ -452,6 +452,8 @@ def flutter(model, method: str = "pk", velocity: float | None = None,
         A method that does not apply, a velocity or sweep out of the model's range.
     """
     model, label = as_model(model)
+    if coordinates not in fl.COORDINATES:  # for every method (only fixed-k uses them; a typo is not ignored)
+        raise OptionError(f"--coordinates: expected one of {', '.join(fl.COORDINATES)}, got {coordinates!r}")
     velocity = limits.check_number(velocity, "--velocity", unit="m/s", none=True)
     if velocity is not None:
         limits.check_velocity(velocity, model, "--velocity: ")
@@ -587,8 +589,6 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         ``"auto"`` (default): ``"roger-opt"`` when its motion fit is within 5 ``tol`` (every
         incompressible model, as before), ``"poles"`` otherwise: complex poles per travelling
         wave (:mod:`cascade_sim.rfa.poles`, docs/compressible.md).
-    tol : float, optional
-        Accuracy per wave of the complex-pole fit (default 0.01).
     lags : int
         Lag roots (lag states for minimum-state), 1-24.
     k_max : float, optional
@@ -601,6 +601,8 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         Overrides the model's aerodynamic operator.
     verbose : bool
         Print the report as it is computed.
+    tol : float, optional
+        Accuracy per wave of the complex-pole fit (default 0.01).
 
     Returns
     -------
@@ -625,10 +627,10 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         except CascadeSimError as exc:
             raise OptionError(f"--k-max: {str(exc).split('] ', 1)[-1]}") from None
     check_lags(lags)
+    tol = limits.check_number(tol, "--tol", 0.0, 1.0, "(a relative accuracy: 0.01 for 1 %)", low_open=True,
+                              high_open=True, none=True)
     rotor = Rotor.from_model(model)
     source = make_source(model) if source is None else source
-    if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and 0 < tol < 1):
-        raise OptionError(f"--tol: expected a relative accuracy in (0, 1), got {tol!r}")
     rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise,
                         tol=tol)
     rep = rf.report()

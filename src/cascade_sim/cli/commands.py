@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import CascadeSimError
-from ..io_utils import check_output_dir, check_output_file, printer
+from ..io_utils import TABLE_SUFFIXES, check_output_dir, check_output_file, check_suffix, printer
 from ..options import argparse_list, parse_range
 from .output import write_result
 from ..verification.cli import register as _register_verify
@@ -49,7 +49,7 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
     ----------
     model_path : str
         The model TOML file.
-    method, velocity, sweep_velocity, coordinates, fit_options
+    method, velocity, sweep_velocity, coordinates
         As :func:`cascade_sim.api.core.flutter`.
     json_path : str, optional
         Where to write the JSON (atomic, strict).
@@ -57,6 +57,8 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
         Folder of the figures.
     quiet : bool
         Print nothing.
+    fit_options : dict, optional
+        As :func:`cascade_sim.api.core.flutter`.
 
     Returns
     -------
@@ -79,14 +81,16 @@ def run_fit(model_path: str, method: str = "auto", lags: int = 4, k_max: float |
     ----------
     model_path : str
         The model TOML file.
-    method, lags, k_max, steady, noise, tol
+    method, lags, k_max
         As :func:`cascade_sim.api.core.fit`.
-    json_path : str, optional
-        Where to write the JSON (atomic, strict).
     plot_dir : str, optional
         Folder of the figures.
+    json_path : str, optional
+        Where to write the JSON (atomic, strict).
     quiet : bool
         Print nothing.
+    steady, noise, tol
+        As :func:`cascade_sim.api.core.fit`.
 
     Returns
     -------
@@ -183,17 +187,20 @@ def run_demo(model_path: str, out_dir: str, quiet: bool = False, scenarios: Sequ
     quiet : bool
         Print nothing.
     scenarios : sequence of str
-        Scenario TOML files to run after.
+        Scenario TOML files to run after (each read and checked before any work).
 
     Returns
     -------
     None
     """
     from ..config import load_model
+    from ..timedomain.scenario import load_scenario
 
     say = printer(quiet)
     out = Path(out_dir)
     model = load_model(model_path)
+    for scen in scenarios:  # a bad scenario file is refused before the flutter analysis, not after it
+        load_scenario(scen)
     u = model.flow.velocity
     sweep = f"{0.1 * u:.6g}:{1.6 * u:.6g}:{0.05 * u:.6g}"
     run_flutter(model_path, "fixed-k", json_path=str(out / "eigenvalues_fixed_k.json"), plot_dir=str(out),
@@ -219,6 +226,33 @@ def _whole_number(text: str) -> int:
     return int(v)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its errors as one line, like every other error of the command.
+
+    argparse prints the whole usage block before ``prog: error: ...`` (up to 11 lines for
+    ``montecarlo``); here a mistaken command line (a missing positional, an option's value of
+    the wrong type, an unknown choice) is the one line ``cascade-sim: error: COMMAND: ...``
+    naming where the options are listed, exit 2.  The sub-command parsers are of this class
+    too (``add_subparsers`` makes them of the parent's class)."""
+
+    def error(self, message: str):
+        """Print ``message`` as one line on stderr and exit 2 (argparse's hook).
+
+        Parameters
+        ----------
+        message : str
+            argparse's description of the mistake.
+
+        Returns
+        -------
+        NoReturn
+            Raises SystemExit(2).
+        """
+        command = self.prog.removeprefix("cascade-sim").strip()
+        where = f"{command}: " if command else ""
+        self.exit(2, f"cascade-sim: error: {where}{message} ('{self.prog} --help' lists the options)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``cascade-sim`` argument parser, one sub-command per analysis.
 
@@ -230,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    p = argparse.ArgumentParser(prog="cascade-sim", description=DESCRIPTION,
+    p = _Parser(prog="cascade-sim", description=DESCRIPTION,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"cascade-sim {__version__}",
                    help="print the version and exit")
@@ -291,7 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     mt = sub.add_parser("mistune", help="mistuning that buys a stability margin (optimal or alternate)")
     mt.add_argument("model", help="model file (TOML)")
-    mt.add_argument("--target-damping", type=float, required=True, help="ζ̄, the margin every mode must have")
+    mt.add_argument("--target-damping", type=float, required=True,
+                    help="ζ̄, the margin every mode must have (a damping ratio, 0 <= ζ̄ < 1)")
     mt.add_argument("--pattern", default="optimal", choices=["optimal", "alternate"],
                     help="mistuning pattern to design (default optimal)")
     mt.add_argument("--kind", default="mass", choices=["mass", "stiffness", "both"],
@@ -317,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="nominal pattern the scatter is added to (default: the model's)")
     mc.add_argument("--kind", default="mass", choices=["mass", "stiffness"], help="what the scatter acts on")
     mc.add_argument("--amplitude", type=float, help="amplitude of an alternate pattern")
-    mc.add_argument("--target-damping", type=float, help="ζ̄ for an optimal pattern")
+    mc.add_argument("--target-damping", type=float, help="ζ̄ for an optimal pattern (0 <= ζ̄ < 1)")
     mc.add_argument("--measured", metavar="FILE", help="file of measured blade frequencies (pattern measured)")
     mc.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler; default a LocalCluster")
     mc.add_argument("--serial", action="store_true", help="do not use dask")
@@ -406,6 +441,8 @@ def check_outputs(args: argparse.Namespace) -> None:
             if cmd == "export-fmu" and Path(args.out).is_dir():
                 continue  # export-fmu -o DIR writes DIR/<model name>.fmu
             check_output_file(getattr(args, attr), opt)
+    if args.command == "aero":   # the extension picks the format: refuse one that is neither
+        check_suffix(args.out, "--out", TABLE_SUFFIXES, "the table's format")
     for cmd, attr, opt in _OUTPUT_DIRS:
         if args.command == cmd and getattr(args, attr, None):
             check_output_dir(getattr(args, attr), opt)
