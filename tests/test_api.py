@@ -59,6 +59,20 @@ def test_every_public_name_has_a_numpydoc_docstring(name):
         assert re.search(rf"(^|[ ,*]){re.escape(bare)}\b", text, re.M), f"cs.{name}: parameter {p} not documented"
 
 
+def test_fitting_loads_no_python_control():
+    """A rational fit needs no python-control: importing the fit's modules (statespace,
+    statespace_poles, the API's fit) leaves ``control`` unloaded; it costs ~1.3 s of
+    ``cascade-sim fit`` (measured with -X importtime: 1.30 s of 3.5 s on fan14) and is imported
+    where a StateSpace is built (rotor_statespace, aero_statespace)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, cascade_sim.statespace, cascade_sim.statespace_poles, cascade_sim.api.core; "
+            "import cascade_sim.statespace as s; print('control' in sys.modules, callable(s.rotor_statespace))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "True"]
+
+
 def test_all_lists_the_names_of_the_namespace_and_loads_them_lazily():
     # every name in __all__ resolves; importing the package (and the CLI) loads none of the
     # analyses, nor scipy or matplotlib (the command line starts fast)

@@ -48,9 +48,8 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-import control as ct
 import numpy as np
 from numpy.typing import NDArray
 
@@ -58,6 +57,9 @@ from . import _compat, fitcache
 from .aero.source import AeroSource
 from .config import Model
 from .errors import FitError, ModelError
+
+if TYPE_CHECKING:  # python-control is imported where a model is built (layering_rules._CONTROL)
+    import control as ct
 from .rotor import Rotor
 from .structure.blade import SECTION_SYMBOL
 from .transforms import circulant
@@ -386,6 +388,8 @@ def rotor_statespace(model: Model | Rotor, fit: RotorFit | None, velocity: float
     rows, names = station_outputs(rotor, stations)
     Cout = np.vstack([Cout, np.hstack([rows, np.zeros((rows.shape[0], ns - nq))])])
     Dout = np.vstack([Dout, np.zeros((rows.shape[0], nq + n))])
+    import control as ct
+
     return ct.ss(A, B, Cout, Dout, inputs=inputs, outputs=outputs + names, states=states, name=name or "rotor")
 
 
@@ -436,6 +440,8 @@ def aero_statespace(rotor: Rotor | Model, fit: RotorFit, velocity: float | None 
               + [f"gust_w[{i}]" for i in range(n)])
     outputs = [f"{name}[{i}]" for name, _ in rotor.blade.row_outputs for i in range(n)]
     states = [f"lag{i}[{m}]" for i in range(n) for m in range(ap.n_lag)]
+    import control as ct
+
     return ct.ss(ap.Ax, B, C, D, inputs=inputs, outputs=outputs, states=states, name=name or "aero")
 
 
