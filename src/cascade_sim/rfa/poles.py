@@ -88,6 +88,14 @@ SCALE_FLOOR = 0.1
 #: floor of the least-squares weights' local scale, relative to the entry's error scale
 REL_WEIGHT_FLOOR = 0.05
 _VF_ITER = 4
+#: a relocation to a tolerance gives up once its best error after a VF step is still above
+#: GIVE_UP × tol: such a probe does not come below tol in the steps left (measured on fan14 and
+#: compressor24_m07 before the descent: the same orders and errors as running every step, 19 % /
+#: 24 % fewer VF steps); a wave whose search then misses tol is searched again without it
+GIVE_UP = 3.0
+#: relocation steps of a descent probe (:func:`_descend`): on fan14 the probes that met tol
+#: did so within 2 steps (13 of 14; 9 with none), those that missed ran all 4 to 1-1.7 tol
+DESCENT_ITER = 2
 #: a pole's distance from the imaginary axis is at least RESOLVE × the local k spacing
 RESOLVE = 0.25
 
@@ -559,6 +567,7 @@ class _Wave:
         self.free = a0 is None
         self.Y = H if self.free else H - a0[None, :]
         self._seq: dict = {}
+        self.give_up: float | None = GIVE_UP      # None: every relocation runs its steps
 
     def seq(self, over_p: bool):
         """AAA's poles of every order (:func:`_aaa_sequence`), from one run per ``over_p``."""
@@ -569,8 +578,9 @@ class _Wave:
     def relocate(self, a, tol: float, vf_iter: int = _VF_ITER):
         """Relaxed VF from the poles ``a`` (stabilised, conjugate-closed for a self-conjugate
         wave), residues by least squares at every iterate, up to ``vf_iter`` relocations or
-        the first iterate meeting ``tol``.  Returns (error, poles, coefficients, reflected) of
-        the best iterate (the first of equal errors), or None for no start."""
+        the first iterate meeting ``tol``, or the first after a relocation whose best error is
+        still above :data:`GIVE_UP` × tol (tol > 0).  Returns (error, poles, coefficients,
+        reflected) of the best iterate (the first of equal errors), or None for no start."""
         if a is None:
             return None
         p, Y, s, w, chk = self.p, self.Y, self.s, self.w, self.chk
@@ -586,7 +596,8 @@ class _Wave:
             err = float(np.max((np.abs(Phi @ coef - Y) / s)[chk]))
             if best is None or err < best[0]:
                 best = (err, a.copy(), coef.copy(), nref)
-            if it == vf_iter or err <= tol:
+            if it == vf_iter or err <= tol or (it > 0 and tol > 0 and self.give_up is not None
+                                               and best[0] > self.give_up * tol):
                 break
             z = _vf_step(p, Y, w, a, self.npoly, self.free, fac)       # continues the solve's QR
             if z is None:
@@ -651,6 +662,9 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
     the bisection below finds any fewer); when none does, AAA's poles at the cap relocated
     by relaxed VF.  Then the fewest poles below the order met which, relocated from AAA's
     poles of their order, still meet tol (bisection over the order: the error falls with M).
+    The order met then descends (:func:`_descend`: the weakest pole dropped, the rest
+    relocated, while tol is met), and a relocation probe gives up once it is
+    :data:`GIVE_UP` × tol off after a step.
     The AAA run is on y/p for a model with the A1 p + A2 p² growth and Q(0) fixed, on y
     otherwise (the gust: y is proper; measured on fan14's gust, y/p needs more poles), and
     on the other of the two when the first misses at the cap (AAA's greedy run stagnates
@@ -696,18 +710,23 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
                 got, hi_b = res, M
             else:
                 lo_b = M + 1
+        got = _descend(wave, got, min_poles)
+        hi_b = got[1].size
         if hi_b >= top or (guess is not None and hi_b > guess + 2):
             # only the cap met it, or far more poles than the wave before: fewer poles from the
             # full search's starts (AAA on y/p and y, Gustavsen's spread), by bisection from a few
             # below the wave before (compressor24_m07 waves 1, 4: 24 -> 13 and 19 -> 11 poles)
             lo_b = min_poles if guess is None else min(hi_b, max(min_poles, guess - 3))
+            found = None
             while lo_b < hi_b:
                 M = (lo_b + hi_b) // 2
                 res = wave.fit_order(M)
                 if res is not None and res[0] <= tol:
-                    got, hi_b = res, M
+                    found, hi_b = res, M
                 else:
                     lo_b = M + 1
+            if found is not None:
+                got = _descend(wave, found, min_poles)
         # the order chosen, relocated on from its poles to the best iterate (the search stops
         # at the first iterate meeting tol; the states stay, the error falls)
         res = wave.relocate(got[1], 0.0)
@@ -720,6 +739,34 @@ def _search_order(wave: _Wave, lo: int, min_poles: int, guess=None):
             got = res
         if res[0] <= tol:
             return res
+    return got
+
+
+def _descend(wave: _Wave, got, min_poles: int):
+    """Fewer poles from the order found: its weakest pole dropped (a self-conjugate wave's
+    weakest real pole or conjugate pair), the rest relocated as the start of the order below,
+    while that still meets tol.  The bisection's probes start from AAA's poles of their order,
+    cold; this start is the fit just made less one term (fan14: 46 -> 42 lag states per blade,
+    compressor24_m07: 53 -> 49, every wave within tol).  The weakest pole is the one of least
+    max_k |R_m p/(p - a_m)| (largest entry, on the error scale)."""
+    tol = wave.tol
+    while got[1].size > min_poles:
+        err, a, coef, _ = got
+        M = a.size
+        amp = (np.abs(coef[:M]) / wave.s.max(axis=0)[None, :]).max(axis=1) * \
+            np.abs(wave.p[:, None] / (wave.p[:, None] - a[None, :])).max(axis=0)
+        groups, m = [], 0
+        while m < M:                  # a self-conjugate wave's pair (a, ā) goes together
+            n = 2 if wave.self_conj and abs(a[m].imag) > 0 and m + 1 < M else 1
+            groups.append(list(range(m, m + n)))
+            m += n
+        drop = min(groups, key=lambda g: float(amp[g].sum()))
+        if M - len(drop) < min_poles:
+            break
+        res = wave.relocate(np.delete(a, drop), tol, vf_iter=DESCENT_ITER)
+        if res is None or res[0] > tol:
+            break
+        got = res
     return got
 
 
@@ -823,6 +870,11 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         top = min(max_poles, max(1, (n_pts - n_unk) // 2 - 1))
         wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
         got = _search_order(wave, min(min_poles, top), min_poles, guess)
+        if got is None or got[0] > tol:       # missed: again with every relocation run to its end
+            wave.give_up = None
+            again = _search_order(wave, min(min_poles, top), min_poles, guess)
+            if again is not None and (got is None or again[0] < got[0]):
+                got = again
         if got is None or got[0] > tol:
             err = math.inf if got is None else got[0]
             beta = 360.0 * n / N
