@@ -32,7 +32,16 @@ def test_mistuning_page_table_is_the_current_codes():
     for row, z, opt, alt in zip(rows[2:], curve["targets"], curve["optimal"][14], curve["alternate"][14]):
         cells = [c.strip() for c in row.strip("|").split("|")]
         assert float(cells[0]) == pytest.approx(z)
-        assert cells[3] == tb.cell(opt) and cells[6] == tb.cell(alt)
+        # to the page's two decimals: the value may sit on a rounding boundary (ψ_opt at
+        # ζ̄ = 0.002 is 6.094998 % with OPENBLAS_NUM_THREADS=1 and 6.095069 % with the
+        # default threads, measured: the optimiser's stopping tolerance, 1.2e-5 relative),
+        # so the page must be within half a unit of its last digit plus 2e-4 % (that spread,
+        # with margin)
+        for c, v in ((cells[3], opt), (cells[6], alt)):
+            if v is None:
+                assert c == "n/a"
+            else:
+                assert c.endswith(" %") and abs(float(c[:-2]) - 100 * v) <= 0.005 + 2e-4, (c, 100 * v)
 
 
 def test_mistune_reports_the_best_design_of_all_its_searches():
