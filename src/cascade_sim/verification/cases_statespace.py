@@ -161,18 +161,29 @@ def compressible_available() -> str | None:
       "moment/torsion transfer function of every travelling wave of cs.rotor_statespace against the "
       "table at its own k points (the fit error per wave, through the state space; between the "
       "points the table is a spline), and the state space's 14 modes at k_R 0.3, the model's 0.495, "
-      "0.7 and 1.2 against the second-order g-method on the table (p-k neglects the aerodynamic "
-      "damping term, an O(ζ) error larger than the fit's on these damped roots)",
+      "0.7 and 1.2: the 13 clear of an acoustic cut-off against the second-order g-method on the "
+      "table (p-k neglects the aerodynamic damping term, an O(ζ) error larger than the fit's on "
+      "these damped roots), the one at a cut-off (|g| > 0.2 d) against its fit-free root from the "
+      "operator the table was made from",
       "the shipped table models/tables/fan14_supersonic.csv (checked against the operator it was "
       "generated from, tests/test_supersonic_fan.py); the g-method (Chen, AIAA J. 38(9), 2000, to "
       "second order; stability/gmethod.py, checked against Theodorsen's exact roots at complex "
       "reduced frequency, tests/test_gmethod.py) on that table; the acoustic cut-offs of "
-      "models/supersonic/fan14_supersonic.toml's cascade in closed form",
+      "models/supersonic/fan14_supersonic.toml's cascade in closed form; for the cut-off mode, the "
+      "root of M s² + K − cQ(s/V) with that OPERATOR expanded about its branch point p_c = jk_c, "
+      "Q = A(z) + √z·B(z) (verification/cutoff.py branch_reference: operator samples every 2e-3 "
+      "on k_c ± w, w 0.03/0.04/0.05 × orders 3/5/7 of A, B: 9 roots, their median the reference, "
+      "their spread its resolution) and, where that root is unstable, the exact right-half-plane "
+      "root (fitfree.rhp_root: the Poisson integral of the table with the operator spliced in "
+      "every 1e-3 on k_c ± 0.02, cutoff_reference's s_exact); the machinery checked in "
+      "tests/test_cutoff_reference.py against Theodorsen's C at complex p (Hankel functions) and a "
+      "rational wave model's exact roots and impulse response",
       "issue 22's acceptance numbers: ≤ 1 % of each wave's largest coefficient; |Δζ| ≤ 2e-4 and "
-      "|Δf|/f ≤ 1e-3 against the g-method for the modes whose decay rate |g| = |Re p| is at most "
-      "0.2 × their distance to the wave's nearest cut-off (the g-method's series converges only "
-      "within that distance; the modes nearer have no fit-free reference and are listed in the "
-      "remarks, not passed)", quick=False)  # fitting fan14 takes ~10 s: full report only
+      "|Δf|/f ≤ 1e-3 for every mode: against the g-method for the modes whose decay rate "
+      "|g| = |Re p| is at most 0.2 × their distance to the wave's nearest cut-off (the g-method's "
+      "series converges only within that distance), against the operator's fit-free root for the "
+      "mode nearer (issue 22 is open: k_R 0.495's wave 9 misses in ζ, docs/compressible.md)",
+      quick=False)  # fitting fan14 ~10 s, the operator's samples ~20 s: full report only
 def compressible_time_domain(ctx) -> Outcome:
     why = compressible_available()
     if why:
@@ -194,7 +205,8 @@ def compressible_time_domain(ctx) -> Outcome:
                 "rel to the wave's max |Q|")]
     model = load_model(path)
     rotor, src = Rotor.from_model(model), make_source(model)
-    a = load_model(MODELS / "supersonic" / "fan14_supersonic.toml").aero
+    sup = load_model(MODELS / "supersonic" / "fan14_supersonic.toml")   # the operator the table was made from
+    a, op = sup.aero, make_source(sup)
     cuts = cut_on_k(rotor.n_blades, a.gap_chord, a.stagger, a.options["mach"])
     rem = []
     for c in statespace_against_g(rotor, src, fit.rotor_fit, (0.3, rotor.k_ref, 0.7, 1.2), cuts):
@@ -206,12 +218,41 @@ def compressible_time_domain(ctx) -> Outcome:
                  compare(f"{kr}: max |f_ss/f_g − 1| ({ok.sum()} modes)", float(c["dfreq"][ok].max()), 0.0, 1e-3, "abs",
                          note=f"against p-k: {c['dfreq_pk'].max():.2e}")]
         for j in np.flatnonzero(~ok):
-            rem.append(f"{kr}, wave {int(c['wave'][j])}: NOT VERIFIED, no fit-free reference: the root's decay "
-                       f"rate |g| = {abs(c['g'][j]):.2e} is {abs(c['g'][j]) / c['distance'][j]:.2g} × its distance "
-                       f"{c['distance'][j]:.2e} to the acoustic cut-off (a branch point on the axis); "
-                       f"state space against the g-method |Δζ| {c['dzeta'][j]:.2e}, |Δf|/f {c['dfreq'][j]:.2e}, "
-                       f"against p-k {c['dzeta_pk'][j]:.2e}, {c['dfreq_pk'][j]:.2e}")
+            rows += _cutoff_rows(rotor, op, src, fit.rotor_fit, c, j, cuts)
+            rem.append(f"{kr}, wave {int(c['wave'][j])}: at the acoustic cut-off (a branch point on the axis), the "
+                       f"root's decay rate |g| = {abs(c['g'][j]):.2e} is {abs(c['g'][j]) / c['distance'][j]:.2g} × "
+                       f"its distance {c['distance'][j]:.2e}: the g-method does not converge there and is no "
+                       f"reference; state space against the g-method |Δζ| {c['dzeta'][j]:.2e}, |Δf|/f "
+                       f"{c['dfreq'][j]:.2e}, against p-k {c['dzeta_pk'][j]:.2e}, {c['dfreq_pk'][j]:.2e}")
     rem.append("the wake steady state against `response` and the FMU are in issue 22's tests, not in this report")
     fig = _wave_figure(ctx, "compressible_time_domain", "fan14 (M = 1.317): state space against the table",
                        k, ratio, ref, errors)
     return Outcome(rows, [fig], rem)
+
+
+def _cutoff_rows(rotor, operator, source, fit, c: dict, j: int, cuts) -> list[Row]:
+    """Rows of the cut-off mode j of :func:`~.compressible.statespace_against_g`'s entry ``c``:
+    the state space's ζ and f against the fit-free root (:func:`.cutoff.cutoff_mode_references`:
+    the right-half-plane root where the mode is unstable, else the median branch root)."""
+    from .cutoff import ORDERS, WIDTHS, cutoff_mode_references, zeta
+
+    kr, n, s_g = c["k_ref"], int(c["wave"][j]), complex(c["s"][j])
+    V = rotor.with_flow(velocity=rotor.velocity * rotor.k_ref / kr).reduced_velocity
+    k_c = float(cuts[n][np.argmin(np.abs(cuts[n] - s_g.imag / V))])
+    ref = cutoff_mode_references(rotor, operator, source, fit, kr, n, k_c, s_g, eigs=c["s_ss"])
+    s_ss, s_b = ref["s_ss"], ref["s_branch"]
+    exact = ref["s_rhp"] is not None
+    s_ref = ref["s_rhp"] if exact else ref["s_median"]
+    what = ("its exact right-half-plane root (the table, the operator every 1e-3 on k_c ± 0.02)" if exact else
+            f"the median of {s_b.size} branch-point roots of the operator")
+    dz_b = np.abs(zeta(s_ss) - zeta(s_b))
+    spread = (f"the {s_b.size} branch roots (w {'/'.join(f'{w:g}' for w in WIDTHS)} × orders "
+              f"{'/'.join(map(str, ORDERS))}, {ref['n_samples']} operator samples): ζ {zeta(s_b).min():.5f} … "
+              f"{zeta(s_b).max():.5f}, |Δζ| median {np.median(dz_b):.2e}, max {dz_b.max():.2e}")
+    if exact:
+        spread += f"; branch median − exact root {abs(ref['s_median'] - s_ref):.1e} in s"
+    head = f"k_R {kr:.3g}, cut-off mode (wave {n}, k_c {k_c:.4f})"
+    return [compare(f"{head}: |ζ_ss − ζ_ref|, ref = {what}", float(zeta(s_ss)), float(zeta(s_ref)), 2e-4, "abs",
+                    note=spread),
+            compare(f"{head}: |f_ss/f_ref − 1|", float(s_ss.imag), float(s_ref.imag), 1e-3, "rel",
+                    note=f"|Δf|/f over the branch roots ≤ {np.max(np.abs(s_ss.imag / s_b.imag - 1)):.2e}")]

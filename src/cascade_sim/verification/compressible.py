@@ -136,9 +136,11 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
     -------
     list of dict
         Per k_R: ``k_ref``, per mode (the reference's order) ``wave`` (the dominant one),
-        ``zeta`` (g-method), ``g`` (Re p), ``distance`` (to the nearest singularity, inf
-        without), ``near``, and the state space's ``dzeta``, ``dfreq`` against the g-method and
-        ``dzeta_pk``, ``dfreq_pk`` against p-k; with ``next_term``, ``dzeta_next``.
+        ``s`` (the g-method's root, nondimensional s = jΩ), ``s_ss`` (the state space's
+        structural root paired with it), ``zeta`` (g-method), ``g`` (Re p), ``distance`` (to
+        the nearest singularity, inf without), ``near``, and the state space's ``dzeta``,
+        ``dfreq`` against the g-method and ``dzeta_pk``, ``dfreq_pk`` against p-k; with
+        ``next_term``, ``dzeta_next``.
     """
     from scipy.optimize import linear_sum_assignment
 
@@ -166,7 +168,7 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
         p = s_ref / r.reduced_velocity
         d = (singularity_distance(p.imag, shares, cut_ons) if cut_ons is not None else np.full(z.size, np.inf))
         step = REL_STEP * np.maximum(p.imag, MIN_K)
-        row = {"k_ref": float(kr), "wave": np.argmax(shares, axis=1), "zeta": z, "g": p.real, "distance": d,
+        row = {"k_ref": float(kr), "s": s_ref, "s_ss": s_ss, "wave": np.argmax(shares, axis=1), "zeta": z, "g": p.real, "distance": d,
                "near": (np.abs(p.real) > ratio * d) | (d < STEP_RATIO * step),
                "dzeta": np.abs(zeta(s_ss) - z),
                "dfreq": np.abs(s_ss.imag / s_ref.imag - 1.0),

@@ -205,7 +205,8 @@ def operator_patch(operator, rotor, wave: int, k_c: float, half: float = 0.02, s
 
 
 def branch_reference(rotor, operator, fit, k_ref: float, wave: int, k_c: float, s_guess: complex,
-                     half: float = 0.04, step: float = 1e-3, order: int = 5, patch=None) -> dict:
+                     half: float = 0.04, step: float = 1e-3, order: int = 5, patch=None,
+                     eigs=None) -> dict:
     """The cut-off mode's root from the operator's branch-point expansion, stable or not.
 
     The operator is sampled on k_c ± ``half`` (:func:`operator_patch`), expanded about its
@@ -232,6 +233,9 @@ def branch_reference(rotor, operator, fit, k_ref: float, wave: int, k_c: float, 
         Of A and B.
     patch : (ndarray, ndarray), optional
         Samples already taken (:func:`operator_patch` with this ``half``).
+    eigs : ndarray, optional
+        The state space's roots at k_R, nondimensional (s/ω_R), to pick ``s_ss`` from;
+        default every eigenvalue of ``rotor_statespace`` at k_R.
 
     Returns
     -------
@@ -249,7 +253,8 @@ def branch_reference(rotor, operator, fit, k_ref: float, wave: int, k_c: float, 
     kp, qp = operator_patch(operator, r, wave, k_c, half=half, step=step) if patch is None else patch
     coef = ff.branch_expansion(kp, qp[:, 0, 0], k_c, order, half)
     s_ref = ff.branch_root(coef, k_c, half, V, c, M, K, s_guess)
-    ev = np.linalg.eigvals(np.asarray(rotor_statespace(r, fit).A)) / r.omega_ref
+    ev = (np.linalg.eigvals(np.asarray(rotor_statespace(r, fit).A)) / r.omega_ref if eigs is None
+          else np.asarray(eigs))
     s_ss = complex(ev[np.argmin(np.abs(ev - s_ref))])
 
     def q_loc(p):
@@ -263,3 +268,86 @@ def branch_reference(rotor, operator, fit, k_ref: float, wave: int, k_c: float, 
     dD = (2 * M[0, 0] * s_ref - c * (q_loc((s_ref + h) / V)[0] - q_loc((s_ref - h) / V)[0]) / (2 * h))
     return {"s_ref": s_ref, "s_ss": s_ss, "dQ": dQ, "s_predicted": s_ref + c * dQ / dD,
             "axis_error": float(np.max(np.abs(q_fit(1j * kp) - qp[:, 0, 0]))), "n_samples": int(kp.size)}
+
+
+#: the branch references of a cut-off mode (verify's ``compressible_time_domain``,
+#: docs/compressible.md): half-widths w of the operator's samples and orders of A, B
+WIDTHS = (0.03, 0.04, 0.05)
+ORDERS = (3, 5, 7)
+
+
+def cutoff_mode_references(rotor, operator, source, fit, k_ref: float, wave: int, k_c: float,
+                           s_guess: complex, eigs=None, widths: tuple[float, ...] = WIDTHS,
+                           orders: tuple[int, ...] = ORDERS, step: float = 2e-3, rhp_half: float = 0.02,
+                           rhp_step: float = 1e-3, dk: float = 2.5e-4) -> dict:
+    """Every fit-free root of one cut-off mode: the branch expansions and, if unstable, (P).
+
+    The operator is sampled once on k_c ± max(widths) every ``step`` (:func:`operator_patch`);
+    for each w in ``widths`` and order in ``orders`` the samples within w of k_c give one
+    root of M s² + K − cQ(s/V) = 0 by :func:`branch_reference`.  The spread of these roots is
+    the reference's resolution.  Where their median root is unstable (Re s > 0) the root of
+    the same equation in the right half plane, where the Poisson integral of the axis data
+    is Q itself (:func:`~.fitfree.rhp_root`, the table with the operator sampled every
+    ``rhp_step`` on k_c ± ``rhp_half`` spliced in, as :func:`cutoff_reference`'s
+    ``s_exact``), is the exact one.  The operator's cost is its samples (on fan14 ~0.06-0.13 s
+    CPU each); on fan14's four cut-off modes step 2e-3 instead of 1e-3 moves the median
+    branch root by ≤ 1e-5 in ζ, but the right-half-plane root, whose axis data are linear
+    between samples, by 3e-5: hence its own finer samples.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    operator : AeroSource
+        The operator the table was made from.
+    source : AeroSource
+        The table (the right-half-plane root's axis data away from k_c).
+    fit : RotorFit
+    k_ref : float
+    wave : int
+    k_c : float
+        The wave's cut-off nearest the mode.
+    s_guess : complex
+        A frequency-domain root of the mode (the g-method's), nondimensional.
+    eigs : ndarray, optional
+        The state space's roots at k_R (nondimensional); see :func:`branch_reference`.
+    widths : tuple of float
+    orders : tuple of int
+    step : float
+        The operator's sampling for the branch expansions.
+    rhp_half, rhp_step : float
+        Its sampling for the right-half-plane root.
+    dk : float
+        The Poisson grid's spacing.
+
+    Returns
+    -------
+    dict
+        ``s_branch`` (n_w·n_o,) the roots (widths outer), ``s_median`` (the median of their
+        Re and Im), ``s_rhp`` (None when the median is stable), ``s_ss`` (the state space's
+        root nearest the median), ``s_predicted`` (branch_reference's, per root),
+        ``axis_error`` (the fit against the samples, max over k_c ± max(widths)), ``n_samples``.
+    """
+    from ..statespace import rotor_statespace
+
+    r = rotor.with_flow(velocity=rotor.velocity * rotor.k_ref / k_ref)
+    kp, qp = operator_patch(operator, r, wave, k_c, half=max(widths), step=step)
+    out = []
+    for w in widths:
+        sel = np.abs(kp - k_c) <= w + 1e-12
+        for order in orders:
+            out.append(branch_reference(rotor, operator, fit, k_ref, wave, k_c, s_guess, half=w, order=order,
+                                        patch=(kp[sel], qp[sel]), eigs=eigs))
+    s = np.array([o["s_ref"] for o in out])
+    med = complex(np.median(s.real), np.median(s.imag))
+    ev = (np.linalg.eigvals(np.asarray(rotor_statespace(r, fit).A)) / r.omega_ref if eigs is None
+          else np.asarray(eigs))
+    res = {"s_branch": s, "s_median": med, "s_rhp": None, "s_ss": complex(ev[np.argmin(np.abs(ev - med))]),
+           "s_predicted": np.array([o["s_predicted"] for o in out]),
+           "axis_error": max(o["axis_error"] for o in out), "n_samples": int(kp.size)}
+    if med.real > 0:
+        V, c = r.reduced_velocity, r.reduced_velocity ** 2 / r.mass_ratio
+        M, K = r.mass_blocks()[0], r.stiffness_blocks(hysteretic=True)[0]
+        t = ff.axis_grid(float(source.k_range()[1]), dk)
+        patch = operator_patch(operator, r, wave, k_c, half=rhp_half, step=rhp_step)
+        res["s_rhp"] = ff.rhp_root(ff.wave_axis_data(r, source, wave, t, patch=patch), t, V, c, M, K, med)
+    return res
