@@ -214,9 +214,10 @@ def compressible_time_domain(ctx) -> Outcome:
         kr = f"k_R {c['k_ref']:.3g}"
         rows += [compare(f"{kr}: max |ζ_ss − ζ_g| ({ok.sum()} modes with |g| ≤ {CUT_ON_RATIO:g}·d)",
                          float(c["dzeta"][ok].max()), 0.0, 2e-4, "abs",
-                         note=f"against p-k: {c['dzeta_pk'].max():.2e} (ζ {c['zeta'].min():.3f} … {c['zeta'].max():.3f})"),
+                         note=f"the same modes against p-k: {c['dzeta_pk'][ok].max():.2e} (all {ok.size}: ζ "
+                              f"{c['zeta'].min():.3f} … {c['zeta'].max():.3f})"),
                  compare(f"{kr}: max |f_ss/f_g − 1| ({ok.sum()} modes)", float(c["dfreq"][ok].max()), 0.0, 1e-3, "abs",
-                         note=f"against p-k: {c['dfreq_pk'].max():.2e}")]
+                         note=f"the same modes against p-k: {c['dfreq_pk'][ok].max():.2e}")]
         for j in np.flatnonzero(~ok):
             rows += _cutoff_rows(rotor, op, src, fit.rotor_fit, c, j, cuts)
             rem.append(f"{kr}, wave {int(c['wave'][j])}: at the acoustic cut-off (a branch point on the axis), the "

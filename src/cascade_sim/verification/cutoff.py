@@ -324,7 +324,7 @@ def cutoff_mode_references(rotor, operator, source, fit, k_ref: float, wave: int
     dict
         ``s_branch`` (n_w·n_o,) the roots (widths outer), ``s_median`` (the median of their
         Re and Im), ``s_rhp`` (None when the median is stable), ``s_ss`` (the state space's
-        root nearest the median), ``s_predicted`` (branch_reference's, per root),
+        root nearest the median), ``s_predicted`` and ``dQ`` (branch_reference's, per root),
         ``axis_error`` (the fit against the samples, max over k_c ± max(widths)), ``n_samples``.
     """
     from ..statespace import rotor_statespace
@@ -342,7 +342,7 @@ def cutoff_mode_references(rotor, operator, source, fit, k_ref: float, wave: int
     ev = (np.linalg.eigvals(np.asarray(rotor_statespace(r, fit).A)) / r.omega_ref if eigs is None
           else np.asarray(eigs))
     res = {"s_branch": s, "s_median": med, "s_rhp": None, "s_ss": complex(ev[np.argmin(np.abs(ev - med))]),
-           "s_predicted": np.array([o["s_predicted"] for o in out]),
+           "s_predicted": np.array([o["s_predicted"] for o in out]), "dQ": np.array([o["dQ"] for o in out]),
            "axis_error": max(o["axis_error"] for o in out), "n_samples": int(kp.size)}
     if med.real > 0:
         V, c = r.reduced_velocity, r.reduced_velocity ** 2 / r.mass_ratio
