@@ -164,11 +164,11 @@ def test_fan14_cutoff_mode_k03_against_its_exact_root(fan14, patch03):
     made from (models/supersonic/fan14_supersonic.toml) sampled every 1e-3 across it — the
     table's spline misses the operator there by up to 0.034 (measured), more than the fit.
 
-    Measured (docs/compressible.md): state space against that root |Δζ| 6.5e-5, |Δf|/f
-    1.1e-4; the root's own spread over the operator window and sampling (half 0.015-0.06,
+    Measured (docs/compressible.md; the 630-state fit): state space against that root |Δζ|
+    4.1e-5, |Δf|/f 7.4e-5 (6.5e-5 / 1.1e-4 on the previous 644-state fit); the root's own spread over the operator window and sampling (half 0.015-0.06,
     step 2.5e-4-1e-3, gap 2e-4-7.5e-4, Δk 1.25e-4/2.5e-4) ±5e-5 in ζ: issue 22's target
     |Δζ| ≤ 2e-4, |Δf|/f ≤ 1e-3 holds with that margin.  Against the table's spline alone:
-    6.1e-4 / 6.5e-6; the g-method against the root: 5.2e-4 / 8.8e-4 (why it was "not
+    6.4e-4 / 3.0e-5; the g-method against the root: 5.2e-4 / 8.8e-4 (why it was "not
     verified").  The same Poisson root on the FIT's axis values equals the state space's
     eigenvalue (measured 1.4e-6): the machinery is not what differs."""
     rotor, src, fit, op, cuts = fan14
@@ -196,17 +196,18 @@ def ss_fit_source(fit):
 
 
 @pytest.mark.parametrize("kr, wave, wave_err, mach, dzeta, est", [
-    (0.3, 11, 4.2e-3, 1.9e-8, 1.5e-5, 4.5e-6),
-    (0.495, 9, 3.1e-3, 2.0e-6, 6.8e-4, 7.8e-4),
-    (0.7, 7, 1.5e-3, 1.1e-5, 1.7e-4, 2.0e-4),
-    (1.2, 2, 3.3e-4, 1.4e-4, 3.4e-5, 5.1e-6)])
+    (0.3, 11, 2.2e-3, 1.9e-8, 8.2e-6, 2.8e-6),
+    (0.495, 9, 2.9e-3, 2.0e-6, 9.2e-5, 7.6e-4),
+    (0.7, 7, 1.7e-3, 1.1e-5, 1.4e-4, 2.1e-4),
+    (1.2, 2, 4.3e-4, 1.4e-4, 4.7e-5, 1.3e-5)])
 def test_fan14_cutoff_wave_impulse_response_against_the_table(fan14, patch03, kr, wave, wave_err, mach, dzeta,
                                                              est):
     """The state space's impulse response of the cut-off wave (rotor_statespace, input
     e^{jβ_n i}δ(t) on the blades' moments, output projected on the wave, exact matrix
     exponential) against the fit-free Bromwich inversion of the TABLE's H_n (Δk 2.5e-4,
     k_max 5.5; at k_R 0.3 with the operator across the cut-off, as in the test above: the
-    table's spline alone gives Δζ 3.7e-4 there), τ = ω_R t ≤ 150 (~24 periods).  Measured (the parameters, docs/compressible.md):
+    table's spline alone gives Δζ 3.7e-4 there), τ = ω_R t ≤ 150 (~24 periods).  Measured on the
+    630-state fit (the parameters, docs/compressible.md):
     ``wave_err`` max|Δy|/max|y| over τ ≥ 2π; ``mach`` the same for the Bromwich inversion of
     the fit's own Q at complex p (the inversion's error: the Ω⁻⁴ truncation at Ω_max = 5.5V);
     ``dzeta`` the damping from both responses by one estimator (matrix pencil, order 6,
@@ -241,12 +242,13 @@ def test_fan14_cutoff_modes_against_the_branch_point_expansion(fan14, patch03):
 
     k_R 0.3 (unstable): it agrees with the Poisson root of the test above from the same samples
     (measured 1.3e-5 in Re s; over w 0.015-0.05 and orders 5-7 within 1.6e-5 of each other).
-    k_R 1.2, wave 2 (stable, |g|/d 0.39): state space against it |Δζ| 1.2e-5, |Δf|/f 6.2e-5
-    (over w 0.02-0.05, orders 3-7: 1.2-1.4e-5, 6.1-6.2e-5): issue 22's target met.  The
-    state space's root is the reference's moved by c·ΔQ/D′ with ΔQ = Q_fit − Q at the root
-    (measured to 1e-6): what differs is the fit's value there, not the notion of the root.
-    (k_R 0.7 and 0.495, measured, docs/compressible.md: 1.2-1.5e-4 / 2.4-2.8e-4, met; and
-    8.7e-4 … 1.1e-3 in ζ, the one miss, with ΔQ at the root 1.4-1.8e-2, twice the fit's
+    k_R 1.2, wave 2 (stable, |g|/d 0.39): state space against it |Δζ| 7.5e-5, |Δf|/f 8.2e-6
+    (measured on the 630-state fit; over w 0.03-0.05, orders 3-7: 7.5-7.6e-5, 7.4-8.1e-6; the
+    644-state fit gave 1.2-1.4e-5, 6.1-6.2e-5): issue 22's target met.  The state space's
+    root is the reference's moved by c·ΔQ/D′ with ΔQ = Q_fit − Q at the root (measured to
+    9e-7): what differs is the fit's value there, not the notion of the root.  (k_R 0.7 and
+    0.495, measured, docs/compressible.md: 1.5-1.8e-4 / 2.2-2.5e-4, met; and 3.1-5.4e-4 in ζ
+    (median 4.2e-4), the one miss, with ΔQ at the root 0.8-1.2e-2, 1.4-1.9× the fit's largest
     departure on the axis there.)  Bounds: the target; 4e-5 between the two references."""
     rotor, src, fit, op, cuts = fan14
     z = co.zeta
@@ -263,3 +265,25 @@ def test_fan14_cutoff_modes_against_the_branch_point_expansion(fan14, patch03):
     assert b["s_ref"].real < 0                                      # a stable root, behind the axis
     assert abs(z(b["s_ss"]) - z(b["s_ref"])) <= 2e-4 and abs(b["s_ss"].imag / b["s_ref"].imag - 1) <= 1e-3
     assert abs(b["s_predicted"] - b["s_ss"]) <= 1e-5
+
+
+def test_fan14_cutoff_mode_references_of_the_verify_case(fan14):
+    """verify's compressible_time_domain row for k_R 0.3, wave 11 (cutoff_mode_references: 9
+    branch roots, w 0.03/0.04/0.05 × orders 3/5/7, on one set of operator samples every 2e-3
+    on k_c ± 0.05; and, the median being unstable, the right-half-plane root with the operator
+    every 1e-3 on k_c ± 0.02).  Two fit-free references by different routes: the median branch
+    root against the exact (P) root, measured 1.2e-5 in s (1.3e-5 between the single branch
+    root and (P) in the test above), bound 4e-5 as there; the 9 roots' ζ within 1.5e-4 of each
+    other (measured 9.6e-5, the spread the report gives), every one unstable as the mode.  The
+    state space (its eigenvalue nearest the median) against the (P) root, measured 4.1e-5 /
+    7.4e-5: issue 22's target."""
+    rotor, src, fit, op, cuts = fan14
+    r, s_g2, _, _ = _mode(rotor, src, 0.3, 11)
+    ev = np.linalg.eigvals(np.asarray(ss.rotor_statespace(r, fit).A)) / r.omega_ref
+    o = co.cutoff_mode_references(rotor, op, src, fit, 0.3, 11, cuts[11][0], s_g2, eigs=ev)
+    z = co.zeta
+    assert o["s_branch"].size == 9 and np.all(o["s_branch"].real > 0)
+    assert o["s_rhp"] is not None and abs(o["s_median"] - o["s_rhp"]) <= 4e-5
+    assert np.ptp(z(o["s_branch"])) <= 1.5e-4
+    assert o["s_ss"] == ev[np.argmin(np.abs(ev - o["s_median"]))]
+    assert abs(z(o["s_ss"]) - z(o["s_rhp"])) <= 2e-4 and abs(o["s_ss"].imag / o["s_rhp"].imag - 1) <= 1e-3

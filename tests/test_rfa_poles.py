@@ -298,20 +298,21 @@ def test_fan14_statespace_against_g_method(fan14):
     second-order g-method (Chen 2000's damping perturbation carried to g²; stability/gmethod.py,
     checked against Theodorsen's exact roots in tests/test_gmethod.py).  p-k neglects the
     aerodynamic term in the decay rate g = Re p, and that is most of last session's gap:
-    ss against p-k 6.2e-3 / 1.6e-3 / 4.0e-3 in ζ at k_R 0.3 / 0.7 / 0.5 (measured), against
-    the g-method on the modes below (measured) 1.3e-4 / 8.7e-5 / 5.1e-5.
+    ss against p-k 1.1e-2 / 1.5e-3 / 4.0e-3 in ζ at k_R 0.3 / 0.7 / 0.5 (all 14 modes; measured
+    on the 630-state fit), against the g-method on the modes below 1.1e-4 / 4.3e-5 / 6.6e-5.
 
     The series about jk converges only within the distance d to the wave's nearest acoustic
     cut-off (a square-root branch point on the axis, cut_on_k in closed form from the cascade
     the table was generated from, models/supersonic/fan14_supersonic.toml).  Modes with
     |g| ≤ 0.2·d (the third-order term ≲ 1 %) must meet |Δζ| ≤ 2e-4 and |Δf|/f ≤ 1e-3
-    (measured on those 13 of 14 per k_R: 1.3e-4 / 2.3e-4, 5.1e-5 / 9.5e-5, 8.8e-5 / 8.3e-5,
-    1.2e-4 / 7.8e-5 at k_R 0.3 / 0.5 / 0.7 / 1.2).  One mode per k_R lies nearer (measured:
-    k_R 0.3 wave 11, |g|/d 0.25, Δζ 2.2e-4, Δf/f 7.4e-3; 0.5 wave 9, whose g-method root runs
-    onto its cut-off at k 0.5066, 8.8e-3 / 8.4e-3 (against p-k 4.6e-4 / 2.8e-4); 0.7 wave 7,
-    |g|/d 0.59, 1.5e-4 / 1.3e-3; 1.2 wave 2, |g|/d 0.39, 1.1e-4 / 7.9e-5): there no fit-free
-    reference from the axis exists (and the table's spline does not resolve the branch
-    point), so those are bounded only against regression, at 1e-2."""
+    (measured on those 13 of 14 per k_R: 1.1e-4 / 1.6e-4, 6.6e-5 / 7.9e-5, 4.3e-5 / 2.6e-4,
+    1.4e-5 / 1.7e-5 at k_R 0.3 / 0.5 / 0.7 / 1.2).  One mode per k_R lies nearer (measured:
+    k_R 0.3 wave 11, |g|/d 0.33, Δζ 4.8e-4, Δf/f 9.6e-4; 0.5 wave 9, whose g-method root runs
+    onto its cut-off at k 0.5066, 9.0e-3 / 7.8e-3 (against p-k 4.7e-4 / 5.7e-3); 0.7 wave 7,
+    |g|/d 0.64, 1.6e-5 / 2.2e-4; 1.2 wave 2, |g|/d 0.39, 6.5e-5 / 3.0e-6): there the g-method
+    is no reference (and the table's spline does not resolve the branch point), so those are
+    bounded here only against regression, at 1e-2; their fit-free references, from the
+    operator, are in tests/test_cutoff_reference.py and verify's compressible_time_domain."""
     from cascade_sim.verification.compressible import cut_on_k, statespace_against_g
 
     rotor, src, fit = fan14
