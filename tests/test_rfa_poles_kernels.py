@@ -142,6 +142,9 @@ def test_vf_step_equals_full_system_and_recovers_true_poles(npoly, free):
         assert _match(z, ref) < 1e-9
 
 
+# scipy's AAA run to a fixed max_terms with rtol=0 "fails to converge" by construction (it
+# stops at the order asked, not at a tolerance): the warning says nothing about this test
+@pytest.mark.filterwarnings("ignore:AAA failed to converge:RuntimeWarning")
 def test_aaa_sequence_against_scipy_and_closed_form():
     p = _grid(200)
     a_true = np.array([-0.05 + 0.4j, -0.1 - 0.9j, -0.02 + 1.5j, -0.3 + 0.1j, -0.15 - 0.3j])
