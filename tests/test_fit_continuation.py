@@ -18,6 +18,7 @@ from cascade_sim.aero import make_source
 from cascade_sim.aero.table import AeroTable
 from cascade_sim.aero.theodorsen import TheodorsenAero
 from cascade_sim.config import load_model, model_from_dict
+from cascade_sim.errors import AeroError
 from cascade_sim.rfa.continuation import continuation_at_zero
 from cascade_sim.rotor import FORCE_SIGN, Rotor
 from cascade_sim.rotorfit import RotorFit, rotor_aero_data
@@ -151,3 +152,42 @@ def test_auto_skips_the_real_root_trial_only_for_a_table_stating_its_mach(monkey
         warnings.simplefilter("ignore")
         rf = sp.fit_rotor_auto(rotor, stated)
     assert isinstance(rf, sp.WaveRotorFit) and rf.motion.wave_error.max() <= 0.01
+
+
+def test_fan14_supersonic_operator_steady_value_on_its_own_grid():
+    # models/supersonic/fan14_supersonic.toml fitted on the operator's own default grids (no
+    # table; issue 22 deliverable 5, the full report's fan14_supersonic_operator case): the
+    # k = 0 value the fit is anchored to is the interpolant on the lowest 16 points of each grid
+    # (k = 0.0061 ... for motion, 0.0057 ... for the gust).  Before it, the order search's
+    # continuation left the gust fit of wave 4 at 1.34 % (FitError).  Reference: the operator's
+    # own steady solution at k = 0 for every β ≠ 0 (β = 0, k = 0 is its unique-incidence
+    # point); bound 1e-3 of max |Q| over the window, the operator's image-sum tolerance at
+    # these k (as for fan14's table above); measured 1.4e-4 (motion) and 1.2e-4 (gust; wave 4
+    # 9.7e-5).  The lowest point's value taken as Q(0) is 1.3e-2 and 1.7e-2 off (measured):
+    # the bound tells them apart.
+    from cascade_sim.rotorfit import gust_grid, motion_grid
+
+    m = load_model(MODELS / "supersonic" / "fan14_supersonic.toml")
+    rotor, op = Rotor.from_model(m), make_source(m)
+    mg, explicit = motion_grid(rotor, op, None, None, 41, "auto")       # fit_rotor_aero's defaults
+    # the gust grid ends at the motion grid's highest point the operator accepts: 1.85 (it
+    # refuses 1.9-2.0 near wave 9's and wave 10's cut-ons, 1.925 and 1.824; `fit`'s valid_k_max)
+    gg = gust_grid(op, None, 1.85, explicit, "auto")
+    assert mg.steady == gg.steady == "continued"          # the operator is not asked for k = 0
+    beta = interblade_phases(14)[1:]
+    ref = (op.k2l(beta, np.zeros(1)) * FORCE_SIGN[None, None, :, None])[:, 0][:, :, list(rotor.dof_indices) + [2]]
+    for grid, cols in ((mg, slice(0, 1)), (gg, slice(1, 2))):
+        k, q = [], []                        # the lowest 16 points the operator accepts, as the fit
+        for kk in grid.k_source:             # (fitdata.evaluate_on_grid: 0.002 and 0.0035 are refused,
+            try:                             # the image sum near β = 0's unique-incidence point)
+                q.append(rotor_aero_data(rotor, op, np.array([kk]))[0])
+                k.append(kk)
+            except AeroError:
+                pass
+            if len(k) == 16:
+                break
+        k, q = np.array(k), np.array(q)[..., cols]
+        q0 = continuation_at_zero(k, q, 0.01)
+        assert q0 is not None
+        err = np.abs(q0[1:] - ref[..., cols]).reshape(13, -1).max(axis=1) / np.max(np.abs(q))
+        assert err.max() < 1e-3, err

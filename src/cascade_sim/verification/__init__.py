@@ -46,7 +46,7 @@ def load_cases() -> dict:
         registration order.
     """
     from . import (cases_cascade, cases_closed, cases_flutter, cases_seed, cases_statespace,  # noqa: F401
-                   cases_structure, cases_time)
+                   cases_structure, cases_supersonic, cases_time)
     from . import registry
 
     return registry.CASES

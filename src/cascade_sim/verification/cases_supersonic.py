@@ -1,0 +1,277 @@
+"""Verification case: the seed's fan on the supersonic operator itself, fitted on its own grid.
+
+``models/supersonic/fan14_supersonic.toml`` (no table: the supersonic flat-plate cascade,
+~0.1-0.6 s per reduced frequency) fitted by ``cs.fit(path, method="auto")`` on the
+operator's default grid (complex poles per wave, issue 22; the k = 0 value is the AAA
+continuation across p = 0, :mod:`cascade_sim.rfa.continuation`, since the operator has no
+steady solution at β = 0).  Every number is checked against the operator evaluated afresh,
+never against the fit's own report:
+
+* at the fit's own points (motion and gust grids): max over k and entries of
+  |Q_fit − Q_op| / s_n,e, s the operator's max |Q| over the fit's points per wave and entry
+  (:func:`cascade_sim.rfa.poles.wave_error_scale`), the tolerance measure of the fit;
+* at k = 0 for β ≠ 0 (the operator's steady solution; β = 0, k = 0 is its unique-incidence
+  point): the continuation the fit is anchored to;
+* at held-out k, the midpoints of the motion grid (geometric means below k = 0.05) the fit did
+  not see, split by the distance to the wave's acoustic cut-ons (closed form,
+  :func:`cascade_sim.verification.compressible.cut_on_k`);
+* the realised state space (``cs.rotor_statespace``): moment/torsion per travelling wave
+  against πρU²b²·k²A_αα of the operator at some of the held-out k
+  (:func:`cascade_sim.verification.cases_statespace.wave_response_errors`).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+
+from ..errors import AeroError
+from .cases_statespace import compressible_available, wave_response_errors
+from .registry import Outcome, Row, case
+
+#: the fit's tolerance per wave (issue 22 item 5: ≤ 1 % of each wave's largest coefficient)
+TOL = 0.01
+#: held-out k closer than this to a fit point of either grid are not held out
+SAME_K = 1e-6
+#: every STRIDE-th accepted held-out k is also checked through the state space
+STRIDE = 5
+
+
+def operator_rows(rotor, source, k):
+    """The operator's rows k²A(β_n, k) (gust at the leading edge), point by point where a whole
+    call is refused.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    source : AeroSource
+        The operator.
+    k : array_like (n_k,)
+
+    Returns
+    -------
+    k_ok : ndarray (m,)
+        The k the operator evaluated.
+    rows : ndarray (m, N, R, d + 1)
+        :meth:`~cascade_sim.rotor.Rotor.aero_rows` at ``k_ok``.
+    refused : list of (float, str)
+        The k it refused (:class:`~cascade_sim.errors.AeroError`: an image sum short of its
+        tolerance near an acoustic cut-on) and the first line of its message.
+    """
+    k = np.asarray(k, float)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*acoustic resonance")
+        try:
+            return k, rotor.aero_rows(source, k, leading_edge_gust=True), []
+        except AeroError:
+            pass
+        ok, rows, refused = [], [], []
+        for kk in k:
+            try:
+                rows.append(rotor.aero_rows(source, [kk], leading_edge_gust=True)[0])
+                ok.append(kk)
+            except AeroError as exc:
+                refused.append((float(kk), str(exc).split(":")[0]))
+    return np.array(ok), np.array(rows), refused
+
+
+def per_wave_error(fit_part, k, data, scale):
+    """|Q_fit(jk) − data| / scale, max over the entries: shape (n_k, N).
+
+    Parameters
+    ----------
+    fit_part : WaveFit
+        The motion or gust fit (``evaluate(p)``, p = jk).
+    k : ndarray (n_k,)
+    data : ndarray (n_k, N, R, c)
+        The operator's values.
+    scale : ndarray (N, R, c)
+        Per wave and entry, the operator's max |Q| over the fit's points.
+
+    Returns
+    -------
+    ndarray (n_k, N)
+    """
+    e = np.abs(fit_part.evaluate(1j * np.asarray(k)) - data) / scale[None]
+    return e.reshape(e.shape[0], e.shape[1], -1).max(axis=2)
+
+
+def held_out_k(k_fit, others=()):
+    """Midpoints of consecutive fit points (geometric means below k = 0.05, where the grid is
+    logarithmic), less those within :data:`SAME_K` of any point of ``k_fit`` or ``others``.
+
+    Parameters
+    ----------
+    k_fit : ndarray
+        Increasing fit points.
+    others : sequence of ndarray
+        Further grids (the other part's points).
+
+    Returns
+    -------
+    ndarray
+    """
+    k_fit = np.asarray(k_fit, float)
+    a, b = k_fit[:-1], k_fit[1:]
+    mid = np.where(b <= 0.05, np.sqrt(a * b), 0.5 * (a + b))
+    allk = np.concatenate([k_fit, *[np.asarray(o, float) for o in others]])
+    return mid[np.min(np.abs(mid[:, None] - allk[None, :]), axis=1) > SAME_K]
+
+
+def _figure(ctx, k_fit, q_fit, k_held, q_held, fit_part, n, entry, cuts):
+    fig, ax, path = ctx.figure("fan14_supersonic_operator")
+    kk = np.linspace(max(0.02, k_fit.min()), k_fit.max(), 1500)
+    model = fit_part.evaluate(1j * kk)[:, n].reshape(kk.size, -1)[:, entry]
+    ax.plot(kk, np.abs(model), "-", lw=1.2, label="the fit (complex poles)")
+    ax.plot(k_fit, np.abs(q_fit[:, n].reshape(k_fit.size, -1)[:, entry]), "o", ms=4,
+            label="operator at the fit's points")
+    ax.plot(k_held, np.abs(q_held[:, n].reshape(k_held.size, -1)[:, entry]), "x", ms=6,
+            label="operator at held-out k")
+    for i, c in enumerate(cuts):
+        ax.axvline(c, color="0.5", lw=0.8, ls=":", label="acoustic cut-on of the wave" if i == 0 else None)
+    ax.set_xlabel("reduced frequency k = ωb/U")
+    ax.set_ylabel(f"|motion entry {entry}| of wave n = {n}")
+    ax.set_title(f"fan14_supersonic (operator): wave {n}, the fit between its points")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return ctx.save(fig, path)
+
+
+@case("fan14_supersonic_operator", "The seed's fan fitted on the supersonic operator itself",
+      "compressible time domain",
+      "models/supersonic/fan14_supersonic.toml (M = 1.317, the supersonic cascade operator, no table) "
+      "with `fit --method auto` on the operator's own grid: the fit's motion and gust per travelling "
+      "wave against the operator evaluated afresh at the fit's points, at k = 0 (β ≠ 0; the fit's "
+      "k = 0 is the AAA continuation across p = 0) and at held-out k (the midpoints of the motion "
+      "grid), and the realised state space's moment/torsion per wave against the operator at every "
+      f"{STRIDE}th held-out k",
+      "the supersonic flat-plate cascade operator (cascade_sim.aero.supersonic: Ackeret, Garrick & "
+      "Rubinow limits, tests/test_supersonic.py; the shipped table of fan14.toml reproduces it to "
+      "2.6e-13), its steady solution at k = 0; the acoustic cut-ons of the cascade in closed form "
+      "(verification.compressible.cut_on_k)",
+      "issue 22 item 5: ≤ 1 % of each wave's largest coefficient (per entry, the operator's max |Q| "
+      "over the fit's points) over k ≤ k_max, at the fit's points and between them; a held-out "
+      "point the operator refuses (image sum short of its tolerance within ~0.03 of a cut-on) is "
+      "listed, not passed", quick=False)  # the fit ~50 s CPU (cached after the first report), the operator ~40 s
+def fan14_supersonic_operator(ctx) -> Outcome:
+    why = compressible_available()
+    if why:
+        return Outcome([], remarks=[f"not available in this build: {why}"], available=False)
+    import cascade_sim as cs
+    from cascade_sim.aero import make_source
+    from cascade_sim.config import load_model
+    from cascade_sim.rfa.poles import wave_error_scale
+    from cascade_sim.rotor import FORCE_SIGN, Rotor
+    from cascade_sim.transforms import interblade_phases
+
+    from .compressible import cut_on_k
+    from .paths import MODELS
+
+    path = MODELS / "supersonic" / "fan14_supersonic.toml"
+    c0 = time.process_time()
+    fit = cs.fit(path, method="auto")
+    fit_cpu = time.process_time() - c0
+    rf = fit.rotor_fit
+    model = load_model(path)
+    rotor, op = Rotor.from_model(model), make_source(model)
+    N, a = rotor.n_blades, model.aero
+    parts = (("motion", rf.motion, rf.motion_grid.k_source, slice(0, 1)),
+             ("gust", rf.gust, rf.gust_grid.k_source, slice(1, 2)))
+    k_all = np.unique(np.concatenate([p[2] for p in parts]))
+    k_ok, q_all, refused = operator_rows(rotor, op, k_all)
+    rows, rem = [], []
+    if refused:  # the fit evaluated these very points: a refusal now is a change of the operator
+        rem.append(f"the operator now refuses {len(refused)} of the fit's own points: {refused[:4]}")
+    scales, data = {}, {}
+    for name, f, kf, cols in parts:
+        sel = np.isin(k_ok, kf)
+        data[name] = (k_ok[sel], q_all[sel][..., cols])
+        scales[name] = wave_error_scale(data[name][1])
+        e = per_wave_error(f, *data[name], scales[name]).max(axis=0)
+        n = int(np.argmax(e))
+        rows.append(Row(f"{name}: worst wave (n = {n}) at the fit's {sel.sum()} points, max |Q_fit − Q_op| / "
+                        f"max_k |Q_op|", float(e.max()), "the operator", float(e.max()), TOL,
+                        "rel to the wave's max |Q| per entry",
+                        note=f"the fit's own report: {f.wave_error.max():.4g}; {f.n_states} states/blade, "
+                             f"poles per wave {int(f.poles_per_wave.min())}-{int(f.poles_per_wave.max())}"))
+    # k = 0: the operator's steady solution for β ≠ 0 against the fit's anchored value
+    beta = interblade_phases(N)[1:]
+    steady = (op.k2l(beta, np.zeros(1)) * FORCE_SIGN[None, None, :, None])[:, 0][:, :, list(rotor.dof_indices) + [2]]
+    for name, f, kf, cols in parts:
+        e0 = np.abs(f.evaluate(np.zeros(1))[0][1:] - steady[..., cols]) / scales[name][1:]
+        rows.append(Row(f"{name}: k = 0 (the continuation, not a fit point), worst of waves 1-{N - 1}",
+                        float(e0.max()), "the operator's steady solution", float(e0.max()), TOL,
+                        "rel to the wave's max |Q| per entry",
+                        note="β = 0 has no steady solution (the unique-incidence point): not checked"))
+    # held-out k
+    cuts = cut_on_k(N, a.gap_chord, a.stagger, a.options["mach"], k_max=float(k_all.max()) + 0.5)
+    km = rf.motion_grid.k_source
+    h = float(np.median(np.diff(km[km >= 0.05])))
+    kh = held_out_k(km, [rf.gust_grid.k_source])
+    kh = kh[kh <= rf.k_max]
+    k_held, q_held, refused = operator_rows(rotor, op, kh)
+    dist = np.array([[np.min(np.abs(cuts[n] - kk), initial=np.inf) for n in range(N)] for kk in k_held])
+    i_up = np.searchsorted(km, k_held)
+    width = km[i_up] - km[i_up - 1]                 # the motion grid's interval each held-out k halves
+    near = dist < width[:, None]                    # a cut-on within one local spacing of the point
+    fig_args = None
+    for name, f, kf, cols in parts:
+        e = per_wave_error(f, k_held, q_held[..., cols], scales[name])          # (n_k, N)
+        i, n = np.unravel_index(int(np.argmax(e)), e.shape)
+        miss = np.argwhere(e > TOL)
+        rows.append(Row(f"{name}: worst wave (n = {n}) at {k_held.size} held-out k in [{k_held.min():.3g}, "
+                        f"{k_held.max():.3g}]", float(e.max()), "the operator", float(e.max()), TOL,
+                        "rel to the wave's max |Q| per entry",
+                        note=f"at k = {k_held[i]:.4g}, {dist[i, n]:.3g} from the wave's cut-on; "
+                             f"{len(miss)} of {e.size} (k, wave) pairs over tol"))
+        away = float(e[~near].max())
+        ia = np.unravel_index(int(np.argmax(np.where(near, -np.inf, e))), e.shape)
+        rows.append(Row(f"{name}: held-out (k, wave) pairs farther than the local grid spacing ({h:g}; more "
+                        f"where the operator refused points) from every cut-on of the wave ({int((~near).sum())} "
+                        f"of {e.size})", away, "the operator", away, TOL,
+                        "rel to the wave's max |Q| per entry",
+                        note=f"worst at k = {k_held[ia[0]]:.4g}, wave {ia[1]}"))
+        if len(miss):
+            d = dist[miss[:, 0], miss[:, 1]]
+            rem.append(f"{name}: the fit misses tol between its points at {len(miss)} (k, wave) pairs, "
+                       f"{int(near[miss[:, 0], miss[:, 1]].sum())} of them within one local grid spacing of an "
+                       f"acoustic cut-on of the wave ({d.min():.3g}-{d.max():.3g} from it): "
+                       + ", ".join(f"k {k_held[p]:.4g} wave {w} {e[p, w]:.3g}" for p, w in miss[:12])
+                       + (" ..." if len(miss) > 12 else "")
+                       + f". The operator's default grid is uniform (spacing {h:g}, wider where the operator "
+                       "refused points) at the cut-ons (a section "
+                       "operator's grid is not refined there, docs/compressible.md): the square-root corner "
+                       "between two points is not resolved by the data the fit sees")
+        if name == "motion":
+            fig_args = (n, int(np.argmax(np.abs(f.evaluate(1j * k_held[i:i + 1])[0, n] - q_held[i, n][..., cols])
+                                 / scales[name][n])))
+    if refused:
+        rem.append(f"held-out k the operator refuses ({len(refused)}, not counted): "
+                   + ", ".join(f"{kk:.4g}" for kk, _ in refused) + " (the image sum short of its tolerance; each within "
+                   f"{max(np.min(np.abs(np.concatenate(cuts) - kk)) for kk, _ in refused):.3g} of a cut-on)")
+    # the state space (what the time domain runs) at every STRIDE-th held-out k
+    ks = k_held[::STRIDE]
+    err_ss, _, ratio, ref = wave_response_errors(path, fit, k=ks)
+    U, b, rho = rotor.velocity, rotor.semi_chord, rotor.density
+    ia = list(rotor.dof_indices)[0]
+    s_mom = np.pi * rho * U ** 2 * b ** 2 * np.abs(data["motion"][1][:, :, ia, 0]).max(axis=0)   # (N,)
+    e_ss = np.abs(ratio - ref) / s_mom[None]                                   # (n_k, N)
+    fit_mom = np.pi * rho * U ** 2 * b ** 2 * rf.motion.evaluate(1j * ks)[:, :, ia, 0]
+    realised = float(np.max(np.abs(ratio - fit_mom) / s_mom[None]))
+    near_ss = near[::STRIDE]
+    for label, mask in (("all", np.ones_like(near_ss)), ("away from the cut-ons (as above)", ~near_ss)):
+        e = np.where(mask, e_ss, -np.inf)
+        i, n = np.unravel_index(int(np.argmax(e)), e.shape)
+        rows.append(Row(f"state space, moment/torsion |M/α − πρU²b²k²A_αα| / max_k |πρU²b²k²A_αα| at k = "
+                        f"{', '.join(f'{x:.3g}' for x in ks)}, {label} ({int(mask.sum())} (k, wave) pairs): "
+                        f"worst wave n = {n}", float(e.max()), "the operator", float(e.max()), TOL,
+                        "rel to the wave's max |Q_αα|",
+                        note=f"at k = {ks[i]:.3g}; the state space against the fit it realises: {realised:.1e}; "
+                             f"{rf.n_lag_states} lag states/blade"))
+    rem.append(f"cost: the fit {fit_cpu:.1f} s CPU (~50 s when fitted, ~0.1 s from the fit cache); the rest is "
+               f"the operator at {k_all.size} fit points, {kh.size} held-out k and {ks.size} state-space k")
+    figs = [_figure(ctx, *data["motion"], k_held, q_held[..., 0:1], rf.motion, fig_args[0], fig_args[1],
+                    cuts[fig_args[0]][cuts[fig_args[0]] <= k_held.max()])]
+    return Outcome(rows, figs, rem)
