@@ -132,7 +132,7 @@ def _figure(ctx, k_fit, q_fit, k_held, q_held, fit_part, n, entry, cuts):
     for i, c in enumerate(cuts):
         ax.axvline(c, color="0.5", lw=0.8, ls=":", label="acoustic cut-on of the wave" if i == 0 else None)
     ax.set_xlabel("reduced frequency k = ωb/U")
-    ax.set_ylabel(f"|motion entry {entry}| of wave n = {n}")
+    ax.set_ylabel(f"|k²A of the {('lift', 'moment')[entry] if entry < 2 else f'row {entry}'} row| (torsion), wave {n}")
     ax.set_title(f"fan14_supersonic (operator): wave {n}, the fit between its points")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
