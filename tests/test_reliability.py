@@ -533,26 +533,28 @@ def test_aero_table_save_takes_the_extension_in_any_case_and_refuses_others(tmp_
 
 
 @pytest.mark.parametrize("argv", [
-    ["mistune", "{small}", "--target-damping", "-0.5"],
+    ["mistune", "{small}", "--target-damping", "-1"],
     ["mistune", "{small}", "--target-damping", "1"],
-    ["mistune", "{small}", "--target-damping", "0.002", "--cost-curve=-0.001,0.002"],
+    ["mistune", "{small}", "--target-damping", "0.002", "--cost-curve=-1.5,0.002"],
     ["montecarlo", "{small}", "--rms", "0.01", "--samples", "4", "--serial", "--pattern", "optimal",
-     "--target-damping", "-0.1"],
+     "--target-damping", "-1.2"],
 ])
-def test_negative_target_damping_is_refused(tmp_path, capsys, argv):
-    """``mistune --target-damping -0.5`` ran and gave an empty design (every mode already has
-    ζ > -0.5; found by hand, session 7).  A design buys margin: ζ̄ < 0 asks for flutter, so the
-    range is 0 <= ζ̄ < 1 (1 is critical damping); refused in the --OPTION form with the range."""
+def test_target_damping_outside_a_damping_ratio_is_refused(tmp_path, capsys, argv):
+    """A design's target ζ̄ is a damping ratio, -1 < ζ̄ < 1 (1 is critical damping); outside it
+    the design means nothing and is refused in the --OPTION form with the range (found by hand,
+    session 7).  Negative targets inside it are real designs: they only reduce an instability
+    (the seed's Fig. 11 cost curve; models/supersonic/seed_figures.py asks ζ̄ = -0.002)."""
     (tmp_path / "small.toml").write_text(SMALL_MODEL)
     err = _one_line_error(capsys, main([a.replace("{small}", str(tmp_path / "small.toml")) for a in argv]), "",
-                          None, "is outside the range [0, 1) (the least damping ratio ζ̄ the design buys")
+                          None, "is outside the range (-1, 1) (the least damping ratio ζ̄ the design buys")
     assert re.match(r"cascade-sim: error: --(target-damping|cost-curve): value -?[0-9.]+ is outside", err), err
 
 
-def test_api_negative_target_damping_is_refused(tmp_path):
+def test_api_target_damping_outside_a_damping_ratio_is_refused(tmp_path):
     """The Python API paths of the above: ``cs.mistune`` (a numpy scalar shown as a number,
-    not ``np.float64(-0.5)``) and the library's designs (``mt.optimal_mistuning``,
-    ``mt.alternate_mistuning``).  ζ̄ = 0 (the flutter boundary) is accepted."""
+    not ``np.float64(-1.5)``) and the library's designs (``mt.optimal_mistuning``,
+    ``mt.alternate_mistuning``).  ζ̄ = 0 (the flutter boundary) and a negative ζ̄ inside the
+    range are accepted: a design that only reduces the instability (the seed's ζ̄ = -0.002)."""
     import cascade_sim as cs
     import cascade_sim.mistuning as mt
     from cascade_sim.aero import make_source
@@ -562,13 +564,14 @@ def test_api_negative_target_damping_is_refused(tmp_path):
 
     path = tmp_path / "small.toml"
     path.write_text(SMALL_MODEL)
-    with pytest.raises(OptionError, match=r"^--target-damping: value -0\.5 is outside the range \[0, 1\)"):
-        cs.mistune(path, np.float64(-0.5))
+    with pytest.raises(OptionError, match=r"^--target-damping: value -1\.5 is outside the range \(-1, 1\)"):
+        cs.mistune(path, np.float64(-1.5))
     model = load_model(path)
     rotor, src = Rotor.from_model(model), make_source(model)
     for fn in (mt.optimal_mistuning, mt.alternate_mistuning):
-        with pytest.raises(AnalysisError, match=r"^target_damping: value -0\.5 is outside the range \[0, 1\)"):
-            fn(rotor, src, -0.5, verify_pk=False)
+        with pytest.raises(AnalysisError, match=r"^target_damping: value -1\.5 is outside the range \(-1, 1\)"):
+            fn(rotor, src, -1.5, verify_pk=False)
+    assert mt.alternate_mistuning(rotor, src, -0.002, verify_pk=False).margin >= -0.002 - 1e-9
     assert mt.alternate_mistuning(rotor, src, 0.0, verify_pk=False).margin >= -1e-9
 
 

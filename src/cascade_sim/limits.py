@@ -339,7 +339,8 @@ def check_number(value: Any, name: str, low: float | None = None, high: float | 
 
 def check_array(values: Any, name: str, low: float | None = None, high: float | None = None, unit: str = "",
                 *, integer: bool = False, file: str | None = None, key: str | None = None,
-                min_size: int = 1, max_size: int | None = None, high_open: bool = False) -> np.ndarray:
+                min_size: int = 1, max_size: int | None = None, low_open: bool = False,
+                high_open: bool = False) -> np.ndarray:
     """:func:`check_number` for every element of a sequence (a list, tuple or 1-D array);
     refuses an empty one (``min_size``) and one longer than ``max_size`` before converting."""
     if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__len__"):
@@ -351,8 +352,8 @@ def check_array(values: Any, name: str, low: float | None = None, high: float | 
     if max_size is not None and n > max_size:
         _raise(f"has {n} values, more than the limit of {max_size}", name, file, key)
     arr = np.asarray(values, dtype=object).ravel() if np.ndim(values) != 1 else list(values)
-    out = [check_number(v, name, low, high, unit, integer=integer, file=file, key=key, high_open=high_open)
-           for v in arr]
+    out = [check_number(v, name, low, high, unit, integer=integer, file=file, key=key, low_open=low_open,
+                        high_open=high_open) for v in arr]
     return np.asarray(out, dtype=int if integer else float)
 
 

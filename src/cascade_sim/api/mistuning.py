@@ -29,7 +29,8 @@ __all__ = ["mistune", "montecarlo"]
 
 #: printed after the range of a target margin ζ̄ (``--target-damping``, ``--cost-curve``): a
 #: design buys margin, so ζ̄ < 0 (asking for flutter) is refused
-_TARGET_UNIT = "(the least damping ratio ζ̄ the design buys; 0 is the flutter boundary)"
+_TARGET_UNIT = ("(the least damping ratio ζ̄ the design buys: 0 is the flutter boundary, a negative target only "
+                "reduces an instability, 1 is critical damping)")
 
 
 def _load(model, source: AeroSource | None):
@@ -139,14 +140,14 @@ def mistune(model, target_damping: float, pattern: str = "optimal", kind: str = 
     """
     if pattern not in ("optimal", "alternate"):
         raise AnalysisError(f"pattern = {pattern!r}: expected 'optimal' or 'alternate'")
-    target_damping = limits.check_number(target_damping, "--target-damping", 0.0, 1.0, _TARGET_UNIT, high_open=True)
+    target_damping = limits.check_number(target_damping, "--target-damping", -1.0, 1.0, _TARGET_UNIT, low_open=True, high_open=True)
     starts = limits.check_number(starts, "--starts", integer=True)
     seed = limits.check_seed(seed)
     if scatter_rms is not None:
         scatter_rms = limits.check_number(scatter_rms, "--scatter-rms", 0.0, 1.0, "(fraction)")
     if cost_curve_targets is not None:
-        cost_curve_targets = limits.check_array(cost_curve_targets, "--cost-curve", 0.0, 1.0, _TARGET_UNIT,
-                                                high_open=True).tolist()
+        cost_curve_targets = limits.check_array(cost_curve_targets, "--cost-curve", -1.0, 1.0, _TARGET_UNIT,
+                                                low_open=True, high_open=True).tolist()
     check_count(starts, "--starts", "the number of optimisation starts")
     if scatter_rms is not None:
         check_count(scatter_samples, "scatter_samples", "Monte Carlo samples per scatter level")
@@ -331,7 +332,7 @@ def montecarlo(model, rms: float, samples: int, pattern: str = "model", kind: st
     seed = limits.check_seed(seed)
     engine_order = limits.check_number(engine_order, "--engine-order", 0, limits.MAX_ENGINE_ORDER, integer=True,
                                        none=True)
-    limits.check_number(target_damping, "--target-damping", 0.0, 1.0, _TARGET_UNIT, high_open=True, none=True)
+    limits.check_number(target_damping, "--target-damping", -1.0, 1.0, _TARGET_UNIT, low_open=True, high_open=True, none=True)
     limits.check_number(amplitude, "--amplitude", -1.0, 1.0, none=True)
     model, label, rotor, src = _load(model, source)
     N = rotor.n_blades

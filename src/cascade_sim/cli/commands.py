@@ -326,7 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     mt = sub.add_parser("mistune", help="mistuning that buys a stability margin (optimal or alternate)")
     mt.add_argument("model", help="model file (TOML)")
     mt.add_argument("--target-damping", type=float, required=True,
-                    help="ζ̄, the margin every mode must have (a damping ratio, 0 <= ζ̄ < 1)")
+                    help="ζ̄, the margin every mode must have (a damping ratio, -1 < ζ̄ < 1; negative: only reduce an instability)")
     mt.add_argument("--pattern", default="optimal", choices=["optimal", "alternate"],
                     help="mistuning pattern to design (default optimal)")
     mt.add_argument("--kind", default="mass", choices=["mass", "stiffness", "both"],
@@ -352,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="nominal pattern the scatter is added to (default: the model's)")
     mc.add_argument("--kind", default="mass", choices=["mass", "stiffness"], help="what the scatter acts on")
     mc.add_argument("--amplitude", type=float, help="amplitude of an alternate pattern")
-    mc.add_argument("--target-damping", type=float, help="ζ̄ for an optimal pattern (0 <= ζ̄ < 1)")
+    mc.add_argument("--target-damping", type=float, help="ζ̄ for an optimal pattern (-1 < ζ̄ < 1)")
     mc.add_argument("--measured", metavar="FILE", help="file of measured blade frequencies (pattern measured)")
     mc.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler; default a LocalCluster")
     mc.add_argument("--serial", action="store_true", help="do not use dask")

@@ -45,19 +45,22 @@ def check_kind(kind: str) -> str:
     return kind
 
 
-#: the range of a design's target margin ζ̄: 0 (the flutter boundary) up to, not including, 1
-#: (critical damping); a negative ζ̄ would ask for flutter, which no design buys
-TARGET_RANGE = "[0, 1) (the least damping ratio ζ̄ the design buys; 0 is the flutter boundary)"
+#: the range of a design's target margin ζ̄: a damping ratio strictly between -1 and 1 (critical
+#: damping).  A negative ζ̄ is a design that only reduces an instability (the seed's Fig. 11 cost
+#: curve, and models/supersonic/seed_figures.py's ζ̄ = -0.002 design); a ζ̄ the tuned rotor
+#: already meets needs no mistuning (the design is the tuned rotor)
+TARGET_RANGE = ("(-1, 1) (the least damping ratio ζ̄ the design buys: 0 is the flutter boundary, a negative "
+                "target only reduces an instability, 1 is critical damping)")
 
 
 def check_target(z: float, name: str = "target_damping") -> float:
-    """A design's target margin ζ̄: a finite damping ratio 0 <= ζ̄ < 1 (:data:`TARGET_RANGE`)."""
+    """A design's target margin ζ̄: a finite damping ratio -1 < ζ̄ < 1 (:data:`TARGET_RANGE`)."""
     shown = z.item() if isinstance(z, np.generic) else z
     try:
         zz = float(z)
     except (TypeError, ValueError):
         raise AnalysisError(f"{name}: value {shown!r}: expected a finite damping ratio in {TARGET_RANGE}") from None
-    if not math.isfinite(zz) or not 0.0 <= zz < 1.0:
+    if not math.isfinite(zz) or not -1.0 < zz < 1.0:
         raise AnalysisError(f"{name}: value {shown!r} is outside the range {TARGET_RANGE}")
     return zz
 
