@@ -398,6 +398,20 @@ def rhp_characteristic(Q: NDArray, t: NDArray, V: float, c: float, M: NDArray, K
     return D
 
 
+
+def _secant(D, s0: complex, tol: float, max_iter: int, what: str) -> complex:
+    """The root of D near s0 by the secant method (second start s0·(1 + 1e-4)), to |Δs| ≤ tol·|s|."""
+    from ..errors import AnalysisError
+
+    s1, s2 = complex(s0), complex(s0) * (1 + 1e-4)
+    f1, f2 = D(s1), D(s2)
+    for _ in range(max_iter):
+        s3 = s2 - f2 * (s2 - s1) / (f2 - f1)
+        if abs(s3 - s2) <= tol * abs(s2):
+            return s3
+        s1, f1, s2, f2 = s2, f2, s3, D(s3)
+    raise AnalysisError(f"{what}: no convergence from {s0} in {max_iter} steps (last {s2})")
+
 def rhp_root(Q: NDArray, t: NDArray, V: float, c: float, M: NDArray, K: NDArray, s0: complex,
              tol: float = 1e-12, max_iter: int = 30) -> complex:
     """A root s (Re s > 0: an unstable one) of D(s) = M s² + K − c·Q(s/V), Q by (P), no expansion.
@@ -429,17 +443,8 @@ def rhp_root(Q: NDArray, t: NDArray, V: float, c: float, M: NDArray, K: NDArray,
     AnalysisError
         No convergence, or the iteration leaves the right half plane.
     """
-    from ..errors import AnalysisError
-
     D = rhp_characteristic(Q, t, V, c, M, K)
-    s1, s2 = complex(s0), complex(s0) * (1 + 1e-4)
-    f1, f2 = D(s1), D(s2)
-    for _ in range(max_iter):
-        s3 = s2 - f2 * (s2 - s1) / (f2 - f1)
-        if abs(s3 - s2) <= tol * abs(s2):
-            return s3
-        s1, f1, s2, f2 = s2, f2, s3, D(s3)
-    raise AnalysisError(f"rhp_root: no convergence from {s0} in {max_iter} steps (last {s2})")
+    return _secant(D, s0, tol, max_iter, "rhp_root")
 
 
 def rhp_residue(Q: NDArray, t: NDArray, V: float, c: float, M: NDArray, K: NDArray, s: complex,
@@ -554,11 +559,4 @@ def branch_root(coef: NDArray, k_c: float, scale: float, V: float, c: float, M: 
             raise AnalysisError(f"branch_root: on the cut (s = {s})")
         return complex(M[0, 0] * s * s + K[0, 0] - c * branch_series(coef, k_c, scale, s / V)[0])
 
-    s1, s2 = complex(s0), complex(s0) * (1 + 1e-4)
-    f1, f2 = D(s1), D(s2)
-    for _ in range(max_iter):
-        s3 = s2 - f2 * (s2 - s1) / (f2 - f1)
-        if abs(s3 - s2) <= tol * abs(s2):
-            return s3
-        s1, f1, s2, f2 = s2, f2, s3, D(s3)
-    raise AnalysisError(f"branch_root: no convergence from {s0} in {max_iter} steps (last {s2})")
+    return _secant(D, s0, tol, max_iter, "branch_root")
