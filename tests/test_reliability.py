@@ -775,3 +775,20 @@ def test_aero_cli_k_grid_size_refused(capsys, tmp_path):
     rc = main(["aero", str(ROOT / "models" / "fan14_incompressible.toml"), "--out", str(tmp_path / "a.csv"),
                "--k", "0.1:1:1000000000000", "--quiet"])
     _one_line_error(capsys, rc, "", None, "--k")
+
+
+def test_negative_target_is_a_design_that_only_reduces_the_instability():
+    """The seed's ζ̄ = -0.002 design and a cost curve from ζ̄ = -0.002 through ``cs.mistune``
+    (what models/supersonic/seed_figures.py asks for Figs 11 and 14; a range check of this
+    session refused it and broke ``make demo``, which no suite test ran).  Physics: fan14's
+    tuned margin is below -0.002 (4 of 14 modes unstable, the seed's Fig. 10), so buying
+    ζ̄ = -0.002 needs some mistuning, and less than buying ζ̄ = 0 (the cost curve rises with
+    ζ̄, the seed's Fig. 11)."""
+    import cascade_sim as cs
+
+    res = cs.mistune(str(ROOT / "models" / "fan14_incompressible.toml"), -0.002, starts=1, verify_pk=False,
+                     cost_curve_targets=[-0.002, 0.0], cost_curve_blades=(14,))
+    d = res.data
+    assert d["margin"] >= -0.002 - 1e-9 and d["psi"] > 0
+    lo, hi = d["cost_curve"]["optimal"][14]
+    assert 0 < lo < hi
