@@ -71,6 +71,17 @@ def base_dict(dofs=("bending", "torsion"), n=7, **blade):
             "aero": {"model": "theodorsen"}}
 
 
+def airfoil_dict():
+    """The 2-DOF typical section on Theodorsen's aerodynamics (b 0.5 m, μ 100, a −0.5, x_α 0.25,
+    r_α 0.5, 2 and 5 Hz, 20 m/s) as a model dict: the incompressible reference section of the
+    fit tests (a fresh dict each call)."""
+    return {"rotor": {"blades": 1},
+            "blade": {"dofs": ["bending", "torsion"], "semi_chord": 0.5, "mass_ratio": 100.0,
+                      "elastic_axis": -0.5, "static_unbalance": 0.25, "radius_of_gyration": 0.5,
+                      "bending_frequency": 2.0, "torsion_frequency": 5.0},
+            "flow": {"density": 1.2, "velocity": 20.0}, "aero": {"model": "theodorsen"}}
+
+
 def compressor_dict(n=6, dofs=("bending", "torsion"), g=0.004, aero="flat_plate_cascade", mist=True):
     """A compressor-like rotor (models/compressor24.toml's section, N blades) as a model dict;
     ``mist`` adds a small alternate-like stiffness mistuning."""

@@ -25,18 +25,14 @@ from cascade_sim.rotorfit import RotorFit, rotor_aero_data
 from cascade_sim.statespace import fit_rotor_aero
 from cascade_sim.transforms import interblade_phases
 
-from conftest import compressor_dict
+from conftest import airfoil_dict, compressor_dict
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 K_CFD = np.round(np.arange(1, 31) * 0.05, 10)        # k = 0.05 ... 1.5, as CFD gives it (no k = 0)
 
 
 def _airfoil():
-    m = model_from_dict({"rotor": {"blades": 1},
-                         "blade": {"dofs": ["bending", "torsion"], "semi_chord": 0.5, "mass_ratio": 100.0,
-                                   "elastic_axis": -0.5, "static_unbalance": 0.25, "radius_of_gyration": 0.5,
-                                   "bending_frequency": 2.0, "torsion_frequency": 5.0},
-                         "flow": {"density": 1.2, "velocity": 20.0}, "aero": {"model": "theodorsen"}})
+    m = model_from_dict(airfoil_dict())
     return Rotor.from_model(m), TheodorsenAero(-0.5)
 
 

@@ -14,18 +14,14 @@ from cascade_sim.march import march
 from cascade_sim.rotor import Rotor
 from cascade_sim.verification.references import extra, value
 
-from conftest import MODELS
+from conftest import MODELS, airfoil_dict
 
 # p-k flutter speed of hp1_section (tests/test_flutter.py, exact determinant), 2.183915
 HP1_PK = extra("hp1_flutter_speed", "pk_6digit")
 
 
 def _section(**over):
-    d = {"rotor": {"blades": 1},
-         "blade": {"dofs": ["bending", "torsion"], "semi_chord": 0.5, "mass_ratio": 100.0,
-                   "elastic_axis": -0.5, "static_unbalance": 0.25, "radius_of_gyration": 0.5,
-                   "bending_frequency": 2.0, "torsion_frequency": 5.0},
-         "flow": {"density": 1.2, "velocity": 20.0}, "aero": {"model": "theodorsen"}}
+    d = airfoil_dict()
     for k, v in over.items():
         d[k].update(v)
     return model_from_dict(d)

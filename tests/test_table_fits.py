@@ -26,7 +26,7 @@ from cascade_sim.stability.statespace_eigen import statespace_evaluator
 from cascade_sim.statespace import aero_statespace, fit_rotor_aero, rotor_statespace
 from cascade_sim.transforms import interblade_phases
 
-from conftest import compressor_dict
+from conftest import airfoil_dict, compressor_dict
 
 K_CFD = np.round(np.arange(1, 31) * 0.05, 10)        # k = 0.05 ... 1.5, as CFD gives it (no k = 0)
 
@@ -51,11 +51,7 @@ def compressor6():
 
 @pytest.fixture(scope="module")
 def airfoil():
-    m = model_from_dict({"rotor": {"blades": 1},
-                         "blade": {"dofs": ["bending", "torsion"], "semi_chord": 0.5, "mass_ratio": 100.0,
-                                   "elastic_axis": -0.5, "static_unbalance": 0.25, "radius_of_gyration": 0.5,
-                                   "bending_frequency": 2.0, "torsion_frequency": 5.0},
-                         "flow": {"density": 1.2, "velocity": 20.0}, "aero": {"model": "theodorsen"}})
+    m = model_from_dict(airfoil_dict())
     return m, Rotor.from_model(m), TheodorsenAero(-0.5)
 
 
