@@ -245,3 +245,25 @@ def test_statespace_warns_when_a_blade_mode_leaves_the_fit(compressor6):
         rotor_statespace(rotor, rf)
     with pytest.warns(RangeWarning, match=r"valid for U ≥ 5\d\.\d+ m/s"):
         rotor_statespace(rotor.with_flow(velocity=40.0), rf)
+
+
+def test_evaluate_points_leaves_out_only_the_refused_points():
+    """fitdata.evaluate_points (the per-point fallback of evaluate_on_grid and of the verify
+    cases): an evaluator that refuses a batch holding k = 0.3 or 0.7 gives every other point
+    its own value (here the closed form 1/(1 + jk)), the refused ones listed with their message."""
+    from cascade_sim import fitdata
+    from cascade_sim.errors import AeroError
+
+    def ev(k):
+        k = np.asarray(k, float)
+        if np.any(np.isin(k, (0.3, 0.7))):
+            raise AeroError(f"k = {k[np.isin(k, (0.3, 0.7))][0]}: near a singularity")
+        return 1.0 / (1.0 + 1j * k)[:, None]
+
+    k = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
+    ok, rows, refused = fitdata.evaluate_points(ev, k)
+    assert list(ok) == [0.1, 0.5, 0.9] and [r[0] for r in refused] == [0.3, 0.7]
+    assert refused[0][1] == "k = 0.3"
+    np.testing.assert_allclose(rows[:, 0], 1.0 / (1.0 + 1j * ok), rtol=0, atol=0)
+    ok2, rows2, ref2 = fitdata.evaluate_points(ev, np.array([0.1, 0.5]))      # no refusal: one call
+    assert ref2 == [] and rows2.shape == (2, 1)

@@ -169,6 +169,43 @@ def refine_grid(k: NDArray, source, beta: NDArray, k_max: float, h: float) -> ND
     return np.unique(np.concatenate([base, np.asarray(keep, float)]))
 
 
+def evaluate_points(evaluate, k: NDArray) -> tuple[NDArray, NDArray, list[tuple[float, str]]]:
+    """``evaluate(k)`` in one call, or point by point where the call raises :class:`AeroError`.
+
+    An operator refuses a whole batch when one point lies at its singularity (the
+    unique-incidence point, an acoustic cut-on, an image sum short of its tolerance); each
+    point is then evaluated on its own and the refused ones are left out.
+
+    Parameters
+    ----------
+    evaluate : callable
+        k (n_k,) → data (n_k, ...).
+    k : ndarray (n_k,)
+
+    Returns
+    -------
+    k_ok : ndarray
+        The points evaluated.
+    data : ndarray
+        ``evaluate`` at ``k_ok``.
+    refused : list of (float, str)
+        Each refused k with the first part of its message (before the first ':').
+    """
+    k = np.asarray(k, dtype=float)
+    try:
+        return k, np.asarray(evaluate(k)), []
+    except AeroError:
+        pass
+    keep, rows, refused = [], [], []
+    for kk in k:
+        try:
+            rows.append(evaluate(np.array([kk]))[0])
+            keep.append(kk)
+        except AeroError as exc:
+            refused.append((float(kk), str(exc).split(":")[0]))
+    return np.asarray(keep, dtype=float), np.asarray(rows), refused
+
+
 def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     """The data ``evaluate(k)`` at ``grid.k_source``, leaving out the points an operator refuses.
 
@@ -196,26 +233,20 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
         When fewer than 4 points remain or more than a quarter is refused.
     """
     ks = grid.k_source
-    try:
+    if grid.finite:                                         # a table: its error propagates
         return grid, evaluate(ks)
-    except AeroError:
-        if grid.finite:
-            raise
-    keep, rows, refused = [], [], []
-    for kk in ks:
-        try:
-            rows.append(evaluate(np.array([kk]))[0])
-            keep.append(kk)
-        except AeroError:
-            refused.append(float(kk))
+    keep, rows, refused = evaluate_points(evaluate, ks)
+    if not refused:
+        return grid, rows
+    refused = [kk for kk, _ in refused]
     if len(keep) < 4 or len(refused) > 0.25 * ks.size:
         raise FitError(f"the operator refuses {len(refused)} of the {ks.size} fit points (k = "
                        f"{', '.join(f'{x:.4g}' for x in refused[:8])}{' ...' if len(refused) > 8 else ''}): "
                        "give the fit's k points (k) away from its singularities")
     head = grid.k[:grid.k.size - ks.size]                   # the k = 0 anchor, when there is one
-    new = FitGrid(k=np.concatenate([head, np.asarray(keep)]), steady=grid.steady, finite=grid.finite,
+    new = FitGrid(k=np.concatenate([head, keep]), steady=grid.steady, finite=grid.finite,
                   refined=grid.refined, dropped=tuple(grid.dropped) + tuple(refused))
-    return new, np.asarray(rows)
+    return new, rows
 
 
 def source_points(source) -> NDArray[np.float64] | None:

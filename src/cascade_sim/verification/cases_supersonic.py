@@ -27,7 +27,7 @@ import warnings
 
 import numpy as np
 
-from ..errors import AeroError
+from ..fitdata import evaluate_points
 from .cases_statespace import compressible_available, wave_response_errors
 from .registry import Outcome, Row, case
 
@@ -60,21 +60,9 @@ def operator_rows(rotor, source, k):
         The k it refused (:class:`~cascade_sim.errors.AeroError`: an image sum short of its
         tolerance near an acoustic cut-on) and the first line of its message.
     """
-    k = np.asarray(k, float)
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*acoustic resonance")
-        try:
-            return k, rotor.aero_rows(source, k, leading_edge_gust=True), []
-        except AeroError:
-            pass
-        ok, rows, refused = [], [], []
-        for kk in k:
-            try:
-                rows.append(rotor.aero_rows(source, [kk], leading_edge_gust=True)[0])
-                ok.append(kk)
-            except AeroError as exc:
-                refused.append((float(kk), str(exc).split(":")[0]))
-    return np.array(ok), np.array(rows), refused
+        return evaluate_points(lambda kk: rotor.aero_rows(source, kk, leading_edge_gust=True), k)
 
 
 def per_wave_error(fit_part, k, data, scale):
@@ -212,7 +200,8 @@ def fan14_supersonic_operator(ctx) -> Outcome:
     kh = held_out_k(km, [rf.gust_grid.k_source])
     kh = kh[kh <= rf.k_max]
     k_held, q_held, refused = operator_rows(rotor, op, kh)
-    dist = np.array([[np.min(np.abs(cuts[n] - kk), initial=np.inf) for n in range(N)] for kk in k_held])
+    dist = np.stack([np.min(np.abs(np.asarray(cuts[n])[None, :] - k_held[:, None]), axis=1, initial=np.inf)
+                     for n in range(N)], axis=1)            # (n_held, N): each wave's nearest cut-on
     i_up = np.searchsorted(km, k_held)
     width = km[i_up] - km[i_up - 1]                 # the motion grid's interval each held-out k halves
     near = dist < width[:, None]                    # a cut-on within one local spacing of the point
