@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 import cascade_sim as cs
@@ -248,3 +249,34 @@ def test_registering_the_command_loads_no_case():
             "print([m for m in ('scipy', 'matplotlib', 'cascade_sim.verification.cases_cascade') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_fan14_supersonic_figure_names_the_row_and_column_it_draws(tmp_path):
+    """The full case's figure (cases_supersonic._figure) on a 1-DOF torsion rotor draws the
+    moment per torsion (its only row); its label said "lift" for row 0 whatever the DOF.
+    Checked from the figure's data: labels, the three data series and the cut-on lines."""
+    from cascade_sim.verification import cases_supersonic as csu
+    from cascade_sim.verification.registry import Context
+
+    kept = {}
+
+    class Keep(Context):
+        def save(self, fig, path):
+            kept["fig"] = fig
+            return path
+
+    class Part:                                  # a fit stand-in: Q_n(jk) = 1 + jk, every wave
+        def evaluate(self, p):
+            return np.broadcast_to((1 + p)[:, None, None, None], (p.size, 3, 1, 1))
+
+    k = np.linspace(0.1, 1.0, 10)
+    q = np.ones((k.size, 3, 1, 1), complex)
+    ctx = Keep(figure_dir=tmp_path, quick=False)
+    csu._figure(ctx, k, q, k[:-1] + 0.05, q[:-1], Part(), 2, 0, np.array([0.45, 0.8]), ("torsion",))
+    ax = kept["fig"].axes[0]
+    assert ax.get_ylabel() == "|k²A|, moment per torsion, wave 2"
+    assert ax.get_xlabel() == "reduced frequency k = ωb/U" and "wave 2" in ax.get_title()
+    labels = [ln.get_label() for ln in ax.get_lines()]
+    assert labels[:3] == ["the fit (complex poles)", "operator at the fit's points", "operator at held-out k"]
+    assert sorted(ln.get_xdata()[0] for ln in ax.get_lines()[3:]) == [0.45, 0.8]
+    np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), np.abs(1 + 1j * ax.get_lines()[0].get_xdata()))

@@ -108,7 +108,7 @@ def held_out_k(k_fit, others=()):
     return mid[np.min(np.abs(mid[:, None] - allk[None, :]), axis=1) > SAME_K]
 
 
-def _figure(ctx, k_fit, q_fit, k_held, q_held, fit_part, n, entry, cuts):
+def _figure(ctx, k_fit, q_fit, k_held, q_held, fit_part, n, entry, cuts, dofs):
     fig, ax, path = ctx.figure("fan14_supersonic_operator")
     kk = np.linspace(max(0.02, k_fit.min()), k_fit.max(), 1500)
     model = fit_part.evaluate(1j * kk)[:, n].reshape(kk.size, -1)[:, entry]
@@ -120,7 +120,10 @@ def _figure(ctx, k_fit, q_fit, k_held, q_held, fit_part, n, entry, cuts):
     for i, c in enumerate(cuts):
         ax.axvline(c, color="0.5", lw=0.8, ls=":", label="acoustic cut-on of the wave" if i == 0 else None)
     ax.set_xlabel("reduced frequency k = ωb/U")
-    ax.set_ylabel(f"|k²A of the {('lift', 'moment')[entry] if entry < 2 else f'row {entry}'} row| (torsion), wave {n}")
+    # row `entry` is the force of DOF dofs[entry] (bending: lift, torsion: moment); the column
+    # drawn is the motion of the first DOF (q_held[..., 0:1])
+    force = {"bending": "lift", "torsion": "moment"}.get(dofs[entry], f"{dofs[entry]} force")
+    ax.set_ylabel(f"|k²A|, {force} per {dofs[0]}, wave {n}")
     ax.set_title(f"fan14_supersonic (operator): wave {n}, the fit between its points")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
@@ -262,5 +265,5 @@ def fan14_supersonic_operator(ctx) -> Outcome:
     rem.append(f"cost: the fit {fit_cpu:.1f} s CPU (~50 s when fitted, ~0.1 s from the fit cache); the rest is "
                f"the operator at {k_all.size} fit points, {kh.size} held-out k and {ks.size} state-space k")
     figs = [_figure(ctx, *data["motion"], k_held, q_held[..., 0:1], rf.motion, fig_args[0], fig_args[1],
-                    cuts[fig_args[0]][cuts[fig_args[0]] <= k_held.max()])]
+                    cuts[fig_args[0]][cuts[fig_args[0]] <= k_held.max()], tuple(rotor.dofs))]
     return Outcome(rows, figs, rem)
