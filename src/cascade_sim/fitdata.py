@@ -85,6 +85,10 @@ class FitGrid:
         Points added at the source's branch points (:func:`refine_grid`).
     dropped : tuple of float
         Points the source refused (:func:`evaluate_on_grid`), left out of ``k``.
+    refinement : tuple of float
+        The points added at the branch points (``refined`` of them before any was refused):
+        evaluated one by one, and a refusal among them is expected (they are graded into the
+        operator's singularities), so it does not count towards :func:`evaluate_on_grid`'s limit.
     """
 
     k: NDArray[np.float64]
@@ -92,6 +96,7 @@ class FitGrid:
     finite: bool = False
     refined: int = 0
     dropped: tuple = ()
+    refinement: tuple = ()
 
     @property
     def k_source(self) -> NDArray[np.float64]:
@@ -121,18 +126,72 @@ def default_k_grid(k_max: float, n: int = 41) -> NDArray[np.float64]:
 
 #: refinement offsets at a branch point k_c, in units of the default grid's spacing h: points
 #: at k_c ± d·h (measured on fan_blade_beam's 3-station cut at M 0.42/0.56/0.75: see
-#: tests/test_poles_strip.py)
+#: tests/test_poles_strip.py); a strip source's refinement (``grid_refinement = "strip"``)
 REFINE_OFFSETS = (0.03, 0.12, 0.4)
+#: a section operator's refinement (``grid_refinement = "geometric"``, the supersonic cascade):
+#: offsets halving from 0.4·h (:func:`geometric_offsets`), the points graded towards k_c as a
+#: rational approximation of √(k − k_c) needs them (module docstring)
+GEOMETRIC_TOP, GEOMETRIC_RATIO, GEOMETRIC_COUNT = 0.4, 0.5, 8
 #: h of the refinement is k_max/(REFINE_BASE_POINTS − 1), the default motion grid's spacing,
 #: whatever the grid's own n (so the motion and gust grids share their refinement points)
 REFINE_BASE_POINTS = 41
-#: refinement points closer than this (× h) to another point are not added
+#: refinement points closer than this (× h, scaled by the smallest offset / REFINE_OFFSETS[0]) to
+#: another point are not added
 REFINE_MIN_GAP = 0.02
+#: the ways a source asks its grid to be refined (``source.grid_refinement``)
+REFINEMENTS = ("strip", "geometric")
 
 
-def refine_grid(k: NDArray, source, beta: NDArray, k_max: float, h: float) -> NDArray[np.float64]:
+def geometric_offsets(top: float = GEOMETRIC_TOP, ratio: float = GEOMETRIC_RATIO,
+                      count: int = GEOMETRIC_COUNT) -> tuple[float, ...]:
+    """Offsets d_j = top·ratio^j, j = 0 … count − 1 (× h), largest first.
+
+    Parameters
+    ----------
+    top : float
+        The largest offset, × h.
+    ratio : float
+        In (0, 1).
+    count : int
+        Number of offsets per side.
+
+    Returns
+    -------
+    tuple of float
+    """
+    if not (0 < ratio < 1 and top > 0 and int(count) == count and count >= 1):
+        raise FitError(f"geometric offsets need top > 0, 0 < ratio < 1 and count >= 1, got "
+                       f"{top!r}, {ratio!r}, {count!r}")
+    return tuple(float(top * ratio ** j) for j in range(int(count)))
+
+
+def refinement_offsets(source) -> tuple[float, ...] | None:
+    """The offsets (× h) at which a complex-pole fit refines the source's grid at its branch
+    points, or None (no refinement: a source without ``branch_points`` or without
+    ``grid_refinement``, a table).
+
+    Parameters
+    ----------
+    source : AeroSource
+        ``grid_refinement``: "strip" (:data:`REFINE_OFFSETS`), "geometric"
+        (:func:`geometric_offsets`) or None.
+
+    Returns
+    -------
+    tuple of float or None
+    """
+    kind = getattr(source, "grid_refinement", None)
+    if kind is None or not hasattr(source, "branch_points"):
+        return None
+    if kind not in REFINEMENTS:
+        raise FitError(f"{type(source).__name__}.grid_refinement = {kind!r}: expected one of {REFINEMENTS} or None")
+    return REFINE_OFFSETS if kind == "strip" else geometric_offsets()
+
+
+def refine_grid(k: NDArray, source, beta: NDArray, k_max: float, h: float,
+                offsets: tuple[float, ...] = REFINE_OFFSETS) -> NDArray[np.float64]:
     """The grid k with points at every branch point k_c ≤ k_max of every β of the source
-    (``source.branch_points(beta, k_max)``): k_c ± d·h, d in :data:`REFINE_OFFSETS`, inside
+    (``source.branch_points(beta, k_max)``): k_c ± d·h, d in ``offsets``, inside
     (0, k_max) and at least :data:`REFINE_MIN_GAP`·h from every other point.
 
     Parameters
@@ -145,6 +204,8 @@ def refine_grid(k: NDArray, source, beta: NDArray, k_max: float, h: float) -> ND
         The rotor's interblade phases (radians).
     k_max, h : float
         The grid's upper end and its base spacing.
+    offsets : tuple of float
+        d, × h (default :data:`REFINE_OFFSETS`; :func:`refinement_offsets` gives the source's).
 
     Returns
     -------
@@ -157,8 +218,8 @@ def refine_grid(k: NDArray, source, beta: NDArray, k_max: float, h: float) -> ND
     kc = np.unique(np.concatenate([np.asarray(x, float) for x in bp(beta, k_max)] + [np.zeros(0)]))
     if kc.size == 0:
         return k
-    cand = np.concatenate([kc + sg * d * h for d in REFINE_OFFSETS for sg in (-1.0, 1.0)])
-    gap = REFINE_MIN_GAP * h
+    cand = np.concatenate([kc + sg * d * h for d in offsets for sg in (-1.0, 1.0)])
+    gap = REFINE_MIN_GAP * h * (min(offsets) / REFINE_OFFSETS[0])
     base = np.asarray(k, float)
     cand = np.sort(cand[(cand > 0) & (cand < k_max)])
     cand = cand[np.min(np.abs(cand[:, None] - base[None, :]), axis=1) >= gap]   # away from the base grid
@@ -194,8 +255,9 @@ def evaluate_points(evaluate, k: NDArray) -> tuple[NDArray, NDArray, list[tuple[
     k = np.asarray(k, dtype=float)
     try:
         return k, np.asarray(evaluate(k)), []
-    except AeroError:
-        pass
+    except AeroError as exc:
+        if k.size == 1:                                     # that point itself: not asked twice
+            return k[:0], np.zeros(0), [(float(k[0]), str(exc).split(":")[0])]
     keep, rows, refused = [], [], []
     for kk in k:
         try:
@@ -209,10 +271,12 @@ def evaluate_points(evaluate, k: NDArray) -> tuple[NDArray, NDArray, list[tuple[
 def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     """The data ``evaluate(k)`` at ``grid.k_source``, leaving out the points an operator refuses.
 
-    One call on the whole grid; when it raises :class:`AeroError` (a point near an operator's
+    The base grid in one call; when it raises :class:`AeroError` (a point near an operator's
     singularity: the unique-incidence point, an acoustic cut-on), every point is evaluated on
-    its own, the refused ones are left out of the grid and listed in ``dropped``
-    (module docstring).  A table's grid is never thinned (its error propagates).
+    its own (:func:`evaluate_points`).  The refinement points (``grid.refinement``, graded into
+    the branch points) are evaluated one by one, so that a refused one costs itself only, not
+    the call of a whole batch.  The refused points are left out of the grid and listed in
+    ``dropped`` (module docstring).  A table's grid is never thinned (its error propagates).
 
     Parameters
     ----------
@@ -230,22 +294,39 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     Raises
     ------
     FitError
-        When fewer than 4 points remain or more than a quarter is refused.
+        When fewer than 4 points remain or more than a quarter of the base grid's points (those
+        not in ``grid.refinement``) is refused.
     """
     ks = grid.k_source
     if grid.finite:                                         # a table: its error propagates
         return grid, evaluate(ks)
-    keep, rows, refused = evaluate_points(evaluate, ks)
-    if not refused:
+    extra = np.isin(ks, np.asarray(grid.refinement, dtype=float))
+    keep, rows, refused = evaluate_points(evaluate, ks[~extra])
+    if extra.any():
+        parts = [evaluate_points(evaluate, ks[i:i + 1]) for i in np.flatnonzero(extra)]
+        got = [p for p in parts if p[0].size]
+        refused_extra = [r for p in parts for r in p[2]]
+        if got:
+            k_all = np.concatenate([keep] + [p[0] for p in got])
+            order = np.argsort(k_all, kind="stable")
+            rows = np.concatenate([rows.reshape((keep.size,) + got[0][1].shape[1:])] + [p[1] for p in got])[order]
+            keep = k_all[order]
+    else:
+        refused_extra = []
+    if not refused and not refused_extra:
         return grid, rows
-    refused = [kk for kk, _ in refused]
-    if len(keep) < 4 or len(refused) > 0.25 * ks.size:
+    base_refused = [kk for kk, _ in refused]
+    refused = sorted(base_refused + [kk for kk, _ in refused_extra])
+    n_base = int((~extra).sum())
+    if len(keep) < 4 or len(base_refused) > 0.25 * n_base:
         raise FitError(f"the operator refuses {len(refused)} of the {ks.size} fit points (k = "
-                       f"{', '.join(f'{x:.4g}' for x in refused[:8])}{' ...' if len(refused) > 8 else ''}): "
+                       f"{', '.join(f'{x:.4g}' for x in refused[:8])}{' ...' if len(refused) > 8 else ''}; "
+                       f"{len(base_refused)} of the {n_base} base points): "
                        "give the fit's k points (k) away from its singularities")
     head = grid.k[:grid.k.size - ks.size]                   # the k = 0 anchor, when there is one
     new = FitGrid(k=np.concatenate([head, keep]), steady=grid.steady, finite=grid.finite,
-                  refined=grid.refined, dropped=tuple(grid.dropped) + tuple(refused))
+                  refined=grid.refined, dropped=tuple(grid.dropped) + tuple(refused),
+                  refinement=grid.refinement)
     return new, rows
 
 
@@ -278,7 +359,8 @@ def fit_grid(source, k_max: float, *, explicit: bool = False, n: int = 41,
         Name of the fit in messages ("motion", "gust").
     beta : ndarray, optional
         The rotor's interblade phases: refine an operator's grid at its branch points
-        (:func:`refine_grid`; the complex-pole family).  None: the uniform grid.
+        (:func:`refine_grid` with the source's :func:`refinement_offsets`; the complex-pole
+        family).  None, or a source without ``grid_refinement``: the uniform grid.
 
     Returns
     -------
@@ -293,17 +375,19 @@ def fit_grid(source, k_max: float, *, explicit: bool = False, n: int = 41,
         km = min(k_max, hi)
         k = default_k_grid(km, n)
         k = k[k >= lo]
-        base = k.size
-        if beta is not None:
-            k = refine_grid(k, source, np.asarray(beta, float), km, km / (REFINE_BASE_POINTS - 1))
-        refined = int(k.size - base)
+        base = k
+        offsets = refinement_offsets(source)
+        if beta is not None and offsets is not None:
+            k = refine_grid(k, source, np.asarray(beta, float), km, km / (REFINE_BASE_POINTS - 1), offsets)
+        extra = tuple(float(x) for x in np.setdiff1d(k, base))
+        refined = len(extra)
         if not getattr(source, "steady_singular", False) or k[0] > 0:
-            return FitGrid(k=k, steady="source", refined=refined)
+            return FitGrid(k=k, steady="source", refined=refined, refinement=extra)
         k = k[k > 0]                          # never at the operator's singular k = 0 (module docstring)
         if steady == "free":
-            return FitGrid(k=k, steady="free", refined=refined)
+            return FitGrid(k=k, steady="free", refined=refined, refinement=extra)
         return FitGrid(k=np.concatenate([[0.0], k]), steady="continued" if steady == "auto" else "extrapolated",
-                       refined=refined)
+                       refined=refined, refinement=extra)
     if k_max < lo:
         raise FitError(f"the {what} fit's k_max = {k_max:.6g} is below the lowest k of the data "
                        f"({lo:.6g}); the data cover [{lo:.6g}, {hi:.6g}]")

@@ -46,7 +46,7 @@ from . import fitdata
 from .rfa import poles as rfa_poles
 from .rfa.continuation import continuation_at_zero
 from .aero.source import AeroSource
-from .errors import FitError, FitWarning
+from .errors import AeroError, FitError, FitWarning
 from .fitdata import FitGrid
 from .rotor import Rotor
 from .transforms import interblade_phases
@@ -127,12 +127,21 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
     def data(k):
         new = [float(x) for x in k if float(x) not in memo]
         if new:
-            with warnings.catch_warnings():   # the refinement points lie near cut-ons on purpose
-                warnings.filterwarnings("ignore", message=".*acoustic resonance")
-                rows = np.stack([rotor_aero_data(rotor, part, np.asarray(new)) for part in parts], axis=1)
+            try:
+                with warnings.catch_warnings():   # the refinement points lie near cut-ons on purpose
+                    warnings.filterwarnings("ignore", message=".*acoustic resonance")
+                    rows = np.stack([rotor_aero_data(rotor, part, np.asarray(new)) for part in parts], axis=1)
+            except AeroError as exc:
+                if len(new) == 1:             # a refused point is remembered (the other grid shares it)
+                    memo[new[0]] = exc
+                raise
             # rows: (n_new, S, N, R, d + 1)
             memo.update(zip(new, rows))
-        return np.stack([memo[float(x)] for x in k])[..., cols]          # (n_k, S, N, R, c)
+        got = [memo[float(x)] for x in k]
+        refused = next((g for g in got if isinstance(g, AeroError)), None)
+        if refused is not None:
+            raise refused
+        return np.stack(got)[..., cols]                                    # (n_k, S, N, R, c)
 
     grid, qk = fitdata.evaluate_on_grid(data, grid)
     qs = np.swapaxes(qk, 0, 1)                                             # (S, n_k, N, R, c)
@@ -303,8 +312,8 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
         raise FitError(f"tol must be a relative error in (0, 1), got {tol!r}")
     check_noise(noise)
     d = rotor.n_dof
-    # the grid is refined at the branch points for a strip source (module docstring)
-    refine = hasattr(source, "station_parts")
+    # the grid is refined at the branch points of a source that asks for it (module docstring)
+    refine = fitdata.refinement_offsets(source) is not None
     mgrid, explicit = motion_grid(rotor, source, k, k_max, k_points, steady, refine=refine)
     memo: dict = {}
     motion, mgrid = _fit_part(rotor, source, mgrid, slice(0, d), False, exact_k0, steady_zero_columns(rotor),

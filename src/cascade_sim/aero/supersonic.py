@@ -252,6 +252,9 @@ class SupersonicCascade(AeroSource):
     """
 
     phase_independent = False
+    #: a complex-pole fit refines this operator's grid at its acoustic cut-offs (``branch_points``)
+    #: with points graded towards each (:func:`cascade_sim.fitdata.refinement_offsets`)
+    grid_refinement = "geometric"
 
     def __init__(self, gap_chord: float, stagger_deg: float, mach: float, elastic_axis: float = 0.0,
                  gust_reference: str = "midchord", n_panels: int = 48, tol: float = 1e-3,

@@ -1,0 +1,187 @@
+"""The cut-on refinement of an operator's fit grid (fitdata.refine_grid / refinement_offsets),
+on a closed form with known square-root branch points (issue 22 item 5: the fit within 1 % per
+wave over k ≤ k_max, between its points too).
+
+The closed form models a cascade's response at an acoustic cut-on: the upstream mode's
+wavenumber γ ∝ √(k_c² − k²) (real below k_c, imaginary above: the mode cut off, then
+propagating), and the blade's force resonates through it,
+
+    Q_n(p) = 1 + 0.2 p + c / (ε + s_n(p)),   s_n(p) = √(p/k_c + j) √(p/k_c − j)   (p = jk),
+
+s = √(1 − (k/k_c)²) on the axis below k_c, j√((k/k_c)² − 1) above, each factor's principal
+branch cut in Re p < 0, so Re s > 0 for Re p > 0 and Q_n is analytic there (causal, stable)
+with real coefficients (the realness condition of the wave pair n, N − n holds with
+Q_{N−n} = Q_n).  With ε = 0.3, c = 0.3 the coefficient turns by ~20 % of its largest value
+within 1e-3 of k_c, as the supersonic cascade of models/supersonic/fan14_supersonic.toml does
+(models/tables/make_fan14_supersonic.py: "a third of their largest value within 1e-3").
+Reference: the closed form itself, evaluated at k the fit did not see.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cascade_sim import fitdata
+from cascade_sim.errors import AeroError, FitError
+from cascade_sim.rfa import poles as rp
+
+EPS, AMP = 0.3, 0.3
+K_MAX = 2.0
+N_WAVES = 4
+#: the cut-ons per wave (wave 3 is wave 1's partner: the same function)
+CUT_ONS = {0: (0.7,), 1: (0.3, 1.3), 2: (0.95, 1.6), 3: (0.3, 1.3)}
+#: issue 22 item 5: 1 % of each wave's largest |Q| (the tolerance the order is chosen to)
+TOL = 0.01
+
+
+class SqrtCascade:
+    """A source with the closed form above (an operator: every k ≥ 0, ``branch_points``)."""
+
+    grid_refinement = "geometric"
+
+    def k_range(self):
+        return 0.0, math.inf
+
+    def branch_points(self, beta, k_max):
+        n = np.rint(np.asarray(beta) * N_WAVES / (2 * np.pi)).astype(int) % N_WAVES
+        return [np.array([c for c in CUT_ONS[i] if c <= k_max]) for i in n]
+
+    @staticmethod
+    def wave(n, p):
+        p = np.asarray(p, complex)
+        q = 1.0 + 0.2 * p
+        for kc in CUT_ONS[n]:
+            s = np.sqrt(p / kc + 1j) * np.sqrt(p / kc - 1j)
+            q = q + AMP / (EPS + s)
+        return q
+
+    def data(self, k):
+        """(n_k, N, 1, 1) at p = jk."""
+        return np.stack([self.wave(n, 1j * np.asarray(k)) for n in range(N_WAVES)], axis=1)[:, :, None, None]
+
+
+def _held_out(grid_k, src, offsets, h):
+    """k the fit did not see: the midpoints of its grid, and at every cut-on k_c ± the geometric
+    mean of consecutive offsets and ± half the smallest (inside the innermost pair)."""
+    k = np.asarray(grid_k)
+    mid = 0.5 * (k[1:] + k[:-1])
+    d = np.asarray(offsets) * h
+    dn = np.concatenate([np.sqrt(d[:-1] * d[1:]), [0.5 * d[-1]]])
+    kc = np.unique(np.concatenate([np.asarray(c) for c in CUT_ONS.values()]))
+    near = np.concatenate([c + sg * dn for c in kc for sg in (-1.0, 1.0)])
+    held = np.concatenate([mid, near])
+    held = held[(held > 0) & (held < K_MAX)]
+    return held[np.min(np.abs(held[:, None] - k[None, :]), axis=1) > 1e-9]
+
+
+def _fit_and_error(grid):
+    src = SqrtCascade()
+    q = src.data(grid.k)
+    fit = rp.fit_waves(grid.k, q, A0=q[0], tol=TOL)
+    return fit, src
+
+
+def test_the_refinement_offsets_are_halving_and_read_from_the_source():
+    # the geometric offsets: d_j = 0.4 h / 2^j (the halving is what grades the points towards a
+    # square root: each interval is a fixed fraction of its distance from k_c)
+    off = fitdata.geometric_offsets()
+    assert off[0] == fitdata.GEOMETRIC_TOP and len(off) == fitdata.GEOMETRIC_COUNT
+    np.testing.assert_allclose(np.array(off[1:]) / np.array(off[:-1]), fitdata.GEOMETRIC_RATIO, rtol=1e-15)
+    assert fitdata.refinement_offsets(SqrtCascade()) == off
+
+    class Strip(SqrtCascade):
+        grid_refinement = "strip"
+
+    class Plain:                     # no branch points: nothing to refine
+        grid_refinement = "geometric"
+
+    class Odd(SqrtCascade):
+        grid_refinement = "everywhere"
+
+    assert fitdata.refinement_offsets(Strip()) == fitdata.REFINE_OFFSETS
+    assert fitdata.refinement_offsets(Plain()) is None
+    with pytest.raises(FitError, match="grid_refinement"):
+        fitdata.refinement_offsets(Odd())
+    with pytest.raises(FitError):
+        fitdata.geometric_offsets(ratio=1.0)
+
+
+def test_refined_grid_has_the_offsets_at_every_cut_on_of_every_wave():
+    # identity: every k_c ± d·h (d the offsets, h = k_max/40) is a grid point, for each wave's
+    # cut-ons; the base grid is kept
+    src = SqrtCascade()
+    beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
+    g = fitdata.fit_grid(src, K_MAX, n=41, beta=beta)
+    base = fitdata.fit_grid(src, K_MAX, n=41)
+    h = K_MAX / 40
+    assert np.all(np.isin(base.k, g.k)) and g.refined == g.k.size - base.k.size > 0
+    for kcs in CUT_ONS.values():
+        for kc in kcs:
+            for d in fitdata.geometric_offsets():
+                for sg in (-1, 1):
+                    assert np.min(np.abs(g.k - (kc + sg * d * h))) < 1e-12 or \
+                        np.min(np.abs(base.k - (kc + sg * d * h))) < fitdata.REFINE_MIN_GAP * h
+
+
+def test_fit_on_the_refined_grid_meets_tol_between_its_points_and_the_uniform_grid_does_not():
+    """The fit on the refined grid within 1 % per wave of the closed form at k it did not see,
+    the midpoints and next to the cut-ons (207 k; measured 0.99 % / 0.86 % / 0.56 % / 0.86 %
+    per wave, 128 points, 8-17 poles; the order search stops at the first order within tol at
+    its points, 0.99 % there too, so the margin is the fit's own); on the uniform grid (48
+    points) the same fit meets its tolerance at its points and misses it between them by far
+    (measured 7.3-13.5 % per wave, worst at k 0.307 next to the cut-on 0.3: what the
+    refinement is for, and the proof that this test can fail)."""
+    src = SqrtCascade()
+    beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
+    h = K_MAX / 40
+    offsets = fitdata.geometric_offsets()
+    out = {}
+    for name, b in (("uniform", None), ("refined", beta)):
+        g = fitdata.fit_grid(src, K_MAX, n=41, beta=b)
+        fit, _ = _fit_and_error(g)
+        assert fit.wave_error.max() <= TOL                       # at its own points, both
+        kh = _held_out(g.k, src, offsets, h)
+        scale = rp.wave_error_scale(fit.data)
+        err = np.abs(fit.evaluate(1j * kh) - src.data(kh)) / scale[None]
+        out[name] = err.reshape(kh.size, N_WAVES).max(axis=0)
+    assert out["refined"].max() <= TOL, out
+    assert out["uniform"].max() > 5 * TOL, out
+
+
+def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_against_the_base():
+    """An operator refuses points graded into its singularities (the supersonic cascade within
+    ~3e-4 ... 1.3e-3 of a cut-on: image sum short of its tol).  Identity checks on a source that
+    refuses the refinement points nearest each cut-on: the kept data are the source's own at
+    the kept k, the refused k are listed in ``dropped``, each refinement point is asked alone
+    (a refusal costs that point), and refused refinement points do not count against the
+    quarter-of-the-base limit (here they are 40 % of the refinement) while refused base points do."""
+    src = SqrtCascade()
+    beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
+    g = fitdata.fit_grid(src, K_MAX, n=41, beta=beta)
+    h = K_MAX / 40
+    kc = np.unique(np.concatenate([np.asarray(c) for c in CUT_ONS.values()]))
+    d_in = fitdata.geometric_offsets()[-3] * h * 1.01          # the 3 innermost offsets per side
+    bad = {float(x) for x in g.refinement if np.min(np.abs(x - kc)) < d_in}
+    assert 0.3 * len(g.refinement) < len(bad) < 0.5 * len(g.refinement)
+    calls = []
+
+    def evaluate(k):
+        calls.append(np.size(k))
+        hit = [x for x in np.atleast_1d(k) if float(x) in bad]
+        if hit:
+            raise AeroError(f"refused at k = {hit[0]}: near a cut-on")
+        return src.data(k)
+
+    g2, q = fitdata.evaluate_on_grid(evaluate, g)
+    assert set(g2.dropped) == bad and g2.k.size == g.k.size - len(bad)
+    np.testing.assert_array_equal(q, src.data(g2.k_source))
+    assert sum(c == 1 for c in calls) >= len(g.refinement)      # one by one
+    assert max(calls) == g.k.size - len(g.refinement)           # the base grid in one call
+    # base points refused beyond a quarter of the base grid: FitError
+    base = [float(x) for x in g.k if float(x) not in set(g.refinement)]
+    bad |= set(base[: len(base) // 3])
+    with pytest.raises(FitError, match="base points"):
+        fitdata.evaluate_on_grid(evaluate, g)
