@@ -165,16 +165,21 @@ def test_fan14_supersonic_operator_steady_value_on_its_own_grid():
 
     m = load_model(MODELS / "supersonic" / "fan14_supersonic.toml")
     rotor, op = Rotor.from_model(m), make_source(m)
-    mg, explicit = motion_grid(rotor, op, None, None, 41, "auto")       # fit_rotor_aero's defaults
+    # fit_rotor_aero's defaults: the grids refined at the cut-ons (the operator's grid_refinement;
+    # wave 13's first cut-on 0.1013 puts refinement points among the lowest 16, which the
+    # continuation leaves out, statespace_poles._fit_data: with them the two AAA windows
+    # disagree and it gives None, measured)
+    mg, explicit = motion_grid(rotor, op, None, None, 41, "auto", refine=True)
+    assert mg.refined > 0
     # the gust grid ends at the motion grid's highest point the operator accepts: 1.85 (it
     # refuses 1.9-2.0 near wave 9's and wave 10's cut-ons, 1.925 and 1.824; `fit`'s valid_k_max)
-    gg = gust_grid(op, None, 1.85, explicit, "auto")
+    gg = gust_grid(op, None, 1.85, explicit, "auto", beta=interblade_phases(14))
     assert mg.steady == gg.steady == "continued"          # the operator is not asked for k = 0
     beta = interblade_phases(14)[1:]
     ref = (op.k2l(beta, np.zeros(1)) * FORCE_SIGN[None, None, :, None])[:, 0][:, :, list(rotor.dof_indices) + [2]]
     for grid, cols in ((mg, slice(0, 1)), (gg, slice(1, 2))):
-        k, q = [], []                        # the lowest 16 points the operator accepts, as the fit
-        for kk in grid.k_source:             # (fitdata.evaluate_on_grid: 0.002 and 0.0035 are refused,
+        k, q = [], []                        # the lowest 16 base points the operator accepts, as the fit
+        for kk in np.setdiff1d(grid.k_source, grid.refinement):   # (0.002 and 0.0035 are refused,
             try:                             # the image sum near β = 0's unique-incidence point)
                 q.append(rotor_aero_data(rotor, op, np.array([kk]))[0])
                 k.append(kk)

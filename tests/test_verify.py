@@ -280,3 +280,14 @@ def test_fan14_supersonic_figure_names_the_row_and_column_it_draws(tmp_path):
     assert labels[:3] == ["the fit (complex poles)", "operator at the fit's points", "operator at held-out k"]
     assert sorted(ln.get_xdata()[0] for ln in ax.get_lines()[3:]) == [0.45, 0.8]
     np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), np.abs(1 + 1j * ax.get_lines()[0].get_xdata()))
+    # the case's own call: a section blade has the rows (lift, moment) whatever its DOFs (a torsion
+    # blade's moment row is row 1; with dofs alone, as main had it, the case raised IndexError)
+    q2 = np.ones((k.size, 3, 2, 1), complex)
+
+    class Part2:
+        def evaluate(self, p):
+            return np.broadcast_to((1 + p)[:, None, None, None], (p.size, 3, 2, 1))
+
+    csu._figure(ctx, k, q2, k[:-1] + 0.05, q2[:-1], Part2(), 2, 1, np.array([0.45]), ("torsion",),
+                ("lift", "moment"))
+    assert kept["fig"].axes[0].get_ylabel() == "|k²A|, moment per torsion, wave 2"

@@ -34,9 +34,19 @@ without k = 0.  The rules, one place for all of them:
   grid (spacing h = k_max/(n − 1)) does not resolve them, and a pole may come no closer to
   the axis than a quarter of the local spacing (:data:`cascade_sim.rfa.poles.RESOLVE`), so
   no fit follows a cut-on between two such points.  With ``beta`` given (the complex-pole
-  family; the real-root families keep the uniform grid bit for bit), every branch point k_c
-  of every wave gets points k_c ± d·h, d in :data:`REFINE_OFFSETS`, h = k_max/40
-  (:func:`refine_grid`).
+  family; the real-root families keep the uniform grid bit for bit) and a source that asks
+  for it (``grid_refinement``, :func:`refinement_offsets`), every branch point k_c of every
+  wave gets points k_c ± d·h, h = k_max/40 (:func:`refine_grid`): a strip source d in
+  :data:`REFINE_OFFSETS`; the supersonic cascade d = 0.4/2^j, j = 0 … 7 (0.4 h down to
+  h/320: :func:`geometric_offsets`).  A rational function follows √(k − k_c) only on points
+  graded towards k_c (each interval a fixed fraction of its distance from k_c: Newman's
+  rational approximation of |x|, the clustered poles of Gopal & Trefethen's lightning
+  approximations); with 0.03 … 0.4 h only, fan14_supersonic's fit missed 1 % between its
+  points (1.9 %), and on the closed form of tests/test_fit_refinement.py 6 halvings leave
+  1.5 %, 8 meet 1 %.  The innermost points lie where the operator may refuse them (the
+  supersonic cascade within ~2e-4 … 1.3e-3 of a cut-on); a refused refinement point is
+  dropped and listed and, being expected, does not count towards the limit on refused points
+  (:func:`evaluate_on_grid`).  The subsonic cascade does not ask (``docs/compressible.md``).
 * **An operator without a steady solution at some β.**  A source with ``steady_singular``
   (the supersonic cascade: β = 0, k = 0 is the unique-incidence point, where no steady flow
   with the given upstream direction exists) is never evaluated at k = 0: its default grid

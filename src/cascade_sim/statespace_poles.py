@@ -19,12 +19,14 @@ A compressible source (Mach > 0: an operator, or a table whose metadata states i
 number, ``# mach = ...``) goes straight to the complex-pole fit, without the real-root trial
 (fan14's table: 0.6 s of a 1.6 s ``fit``); a table that does not say keeps the trial.
 
-A strip source's operator grid is refined at its acoustic branch points, every station and
-every wave (:func:`cascade_sim.fitdata.refine_grid`), and fitted term by term of the strip
-sum (:func:`_fit_station_terms`).  A section operator (compressor24_m07, fan14_supersonic)
-keeps the uniform grid: refined, compressor24_m07's fit met tol at 2.2× the cost, but its
-lightly damped state-space roots then left p-k of the same fit by 3.4e-3 in ζ (against
-2e-4 before; tests/test_rfa_poles.py), which was not investigated.
+An operator that asks for it (``grid_refinement``, :func:`cascade_sim.fitdata.refinement_offsets`)
+has its grid refined at its acoustic branch points, every wave (every station of a strip
+source; :func:`cascade_sim.fitdata.refine_grid`): a strip source with its offsets, the
+supersonic cascade (fan14_supersonic) with points graded geometrically towards each cut-on.
+A strip source is fitted term by term of the strip sum (:func:`_fit_station_terms`).  The
+subsonic cascade (compressor24_m07) keeps the uniform grid: refined, its fit met tol at 2.2×
+the cost, but its lightly damped state-space roots then left p-k of the same fit by 3.4e-3
+in ζ (against 2e-4 before; tests/test_rfa_poles.py), which was not investigated.
 
 The gust fit's default range is the motion fit's k_max (not the 4·k_max of the real
 families): a compressible gust coefficient referred to the leading edge turns through a
@@ -170,7 +172,10 @@ def _fit_data(q, tol, grid, proper, exact_k0, zero_cols, noise, what, max_poles,
         else:
             q0 = None
             if weights is None and not noise:        # an interpolant would follow the noise
-                q0 = continuation_at_zero(grid.k_source, q, tol)
+                # on the base grid: an interpolant of the lowest points does not follow the
+                # square-root corners the refinement points resolve (fitdata.refine_grid)
+                base = ~np.isin(grid.k_source, np.asarray(grid.refinement, dtype=float))
+                q0 = continuation_at_zero(grid.k_source[base], q[base], tol)
             if q0 is None:                            # the order search's own continuation
                 q0 = fit(grid.k_source, q, None).evaluate(np.zeros(1))[0]
             if zero_cols is not None:
