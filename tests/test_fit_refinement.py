@@ -156,8 +156,10 @@ def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_again
     ~3e-4 ... 1.3e-3 of a cut-on: image sum short of its tol).  Identity checks on a source that
     refuses the refinement points nearest each cut-on: the kept data are the source's own at
     the kept k, the refused k are listed in ``dropped``, each refinement point is asked alone
-    (a refusal costs that point), and refused refinement points do not count against the
-    quarter-of-the-base limit (here they are 40 % of the refinement) while refused base points do."""
+    (a refusal costs that point), side by side from the outermost inwards, and the points
+    inside the first refused one are not asked (listed too); refused refinement points do not
+    count against the quarter-of-the-base limit (here they are 40 % of the refinement) while
+    refused base points do."""
     src = SqrtCascade()
     beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
     g = fitdata.fit_grid(src, K_MAX, n=41, beta=beta)
@@ -166,10 +168,11 @@ def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_again
     d_in = fitdata.geometric_offsets()[-3] * h * 1.01          # the 3 innermost offsets per side
     bad = {float(x) for x in g.refinement if np.min(np.abs(x - kc)) < d_in}
     assert 0.3 * len(g.refinement) < len(bad) < 0.5 * len(g.refinement)
-    calls = []
+    calls, asked = [], []
 
     def evaluate(k):
         calls.append(np.size(k))
+        asked.extend(np.atleast_1d(k).tolist())
         hit = [x for x in np.atleast_1d(k) if float(x) in bad]
         if hit:
             raise AeroError(f"refused at k = {hit[0]}: near a cut-on")
@@ -178,7 +181,11 @@ def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_again
     g2, q = fitdata.evaluate_on_grid(evaluate, g)
     assert set(g2.dropped) == bad and g2.k.size == g.k.size - len(bad)
     np.testing.assert_array_equal(q, src.data(g2.k_source))
-    assert sum(c == 1 for c in calls) >= len(g.refinement)      # one by one
+    # one by one, outermost first: of the 3 refused per side only the outermost is asked
+    inner = {x for x in bad if np.min(np.abs(x - kc)) < fitdata.geometric_offsets()[-2] * h * 1.01}
+    assert len(inner) == 2 * len(bad) // 3
+    assert sum(c == 1 for c in calls) == len(g.refinement) - len(inner)
+    assert not inner & set(asked) and set(g.refinement) - inner <= set(asked)
     assert max(calls) == g.k.size - len(g.refinement)           # the base grid in one call
     # base points refused beyond a quarter of the base grid: FitError
     base = [float(x) for x in g.k if float(x) not in set(g.refinement)]

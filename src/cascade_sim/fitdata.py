@@ -99,6 +99,10 @@ class FitGrid:
         The points added at the branch points (``refined`` of them before any was refused):
         evaluated one by one, and a refusal among them is expected (they are graded into the
         operator's singularities), so it does not count towards :func:`evaluate_on_grid`'s limit.
+    branch_points : tuple of float
+        The branch points k_c the refinement is graded towards.
+    refine_step : float
+        The refinement's h (:func:`refine_grid`), 0 without refinement.
     """
 
     k: NDArray[np.float64]
@@ -107,6 +111,8 @@ class FitGrid:
     refined: int = 0
     dropped: tuple = ()
     refinement: tuple = ()
+    branch_points: tuple = ()
+    refine_step: float = 0.0
 
     @property
     def k_source(self) -> NDArray[np.float64]:
@@ -278,6 +284,34 @@ def evaluate_points(evaluate, k: NDArray) -> tuple[NDArray, NDArray, list[tuple[
     return np.asarray(keep, dtype=float), np.asarray(rows), refused
 
 
+def refinement_sides(k: NDArray, branch_points) -> list[list[int]]:
+    """The refinement points grouped by side of their nearest branch point, each group ordered
+    from the outermost point inwards (the order :func:`evaluate_on_grid` asks them in).
+
+    Parameters
+    ----------
+    k : ndarray (n,)
+        The refinement points.
+    branch_points : sequence of float
+        The branch points they are graded towards (none: one group, in the order given).
+
+    Returns
+    -------
+    list of list of int
+        Indices into ``k``; every index once.
+    """
+    k = np.asarray(k, float)
+    kc = np.asarray(branch_points, float)
+    if kc.size == 0 or k.size == 0:
+        return [list(range(k.size))] if k.size else []
+    near = np.argmin(np.abs(k[:, None] - kc[None, :]), axis=1)
+    dist = k - kc[near]
+    groups: dict = {}
+    for i in np.argsort(-np.abs(dist), kind="stable"):
+        groups.setdefault((int(near[i]), bool(dist[i] > 0)), []).append(int(i))
+    return [groups[key] for key in sorted(groups)]
+
+
 def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     """The data ``evaluate(k)`` at ``grid.k_source``, leaving out the points an operator refuses.
 
@@ -285,8 +319,14 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     singularity: the unique-incidence point, an acoustic cut-on), every point is evaluated on
     its own (:func:`evaluate_points`).  The refinement points (``grid.refinement``, graded into
     the branch points) are evaluated one by one, so that a refused one costs itself only, not
-    the call of a whole batch.  The refused points are left out of the grid and listed in
-    ``dropped`` (module docstring).  A table's grid is never thinned (its error propagates).
+    the call of a whole batch, side by side of each branch point from the outermost inwards
+    (:func:`refinement_sides`); once one is refused, the points nearer that branch point on
+    that side are not asked: an operator's refusals grow towards its singularity (the
+    supersonic cascade's image sum converges more slowly as the upstream mode nears cut-off),
+    and a refused point costs a full evaluation (measured on fan14_supersonic: 168 of 352
+    refinement points refused, 275 s of a 277 s CPU fit in the operator).  The refused points
+    and those not asked are left out of the grid and listed in ``dropped`` (module docstring).
+    A table's grid is never thinned (its error propagates).
 
     Parameters
     ----------
@@ -313,9 +353,16 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     extra = np.isin(ks, np.asarray(grid.refinement, dtype=float))
     keep, rows, refused = evaluate_points(evaluate, ks[~extra])
     if extra.any():
-        parts = [evaluate_points(evaluate, ks[i:i + 1]) for i in np.flatnonzero(extra)]
-        got = [p for p in parts if p[0].size]
-        refused_extra = [r for p in parts for r in p[2]]
+        kx, parts, refused_extra = ks[extra], [], []
+        for side in refinement_sides(kx, grid.branch_points):      # outermost first
+            for j, i in enumerate(side):
+                got_i = evaluate_points(evaluate, kx[i:i + 1])
+                if got_i[0].size:
+                    parts.append(got_i)
+                    continue
+                refused_extra += got_i[2] + [(float(kx[m]), "inside a refused point") for m in side[j + 1:]]
+                break                                   # the points nearer the branch point: not asked
+        got = parts
         if got:
             k_all = np.concatenate([keep] + [p[0] for p in got])
             order = np.argsort(k_all, kind="stable")
@@ -336,7 +383,7 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     head = grid.k[:grid.k.size - ks.size]                   # the k = 0 anchor, when there is one
     new = FitGrid(k=np.concatenate([head, keep]), steady=grid.steady, finite=grid.finite,
                   refined=grid.refined, dropped=tuple(grid.dropped) + tuple(refused),
-                  refinement=grid.refinement)
+                  refinement=grid.refinement, branch_points=grid.branch_points, refine_step=grid.refine_step)
     return new, rows
 
 
@@ -350,7 +397,8 @@ def source_points(source) -> NDArray[np.float64] | None:
 
 
 def fit_grid(source, k_max: float, *, explicit: bool = False, n: int = 41,
-             steady: str = "auto", what: str = "motion", beta: NDArray | None = None) -> FitGrid:
+             steady: str = "auto", what: str = "motion", beta: NDArray | None = None,
+             refine_step: float | None = None) -> FitGrid:
     """The grid of one fit (module docstring).
 
     Parameters
@@ -371,6 +419,10 @@ def fit_grid(source, k_max: float, *, explicit: bool = False, n: int = 41,
         The rotor's interblade phases: refine an operator's grid at its branch points
         (:func:`refine_grid` with the source's :func:`refinement_offsets`; the complex-pole
         family).  None, or a source without ``grid_refinement``: the uniform grid.
+    refine_step : float, optional
+        The refinement's h (default k_max/(:data:`REFINE_BASE_POINTS` − 1)): the gust grid
+        takes the motion grid's, so that both share their refinement points (one operator
+        evaluation each).
 
     Returns
     -------
@@ -387,17 +439,22 @@ def fit_grid(source, k_max: float, *, explicit: bool = False, n: int = 41,
         k = k[k >= lo]
         base = k
         offsets = refinement_offsets(source)
+        kw: dict = {}
         if beta is not None and offsets is not None:
-            k = refine_grid(k, source, np.asarray(beta, float), km, km / (REFINE_BASE_POINTS - 1), offsets)
-        extra = tuple(float(x) for x in np.setdiff1d(k, base))
-        refined = len(extra)
+            h = km / (REFINE_BASE_POINTS - 1) if refine_step is None else float(refine_step)
+            k = refine_grid(k, source, np.asarray(beta, float), km, h, offsets)
+            kc = np.unique(np.concatenate([np.asarray(x, float) for x in source.branch_points(beta, km)]
+                                          + [np.zeros(0)]))
+            kw = {"refinement": tuple(float(x) for x in np.setdiff1d(k, base)),
+                  "branch_points": tuple(float(x) for x in kc), "refine_step": h}
+        refined = len(kw.get("refinement", ()))
         if not getattr(source, "steady_singular", False) or k[0] > 0:
-            return FitGrid(k=k, steady="source", refined=refined, refinement=extra)
+            return FitGrid(k=k, steady="source", refined=refined, **kw)
         k = k[k > 0]                          # never at the operator's singular k = 0 (module docstring)
         if steady == "free":
-            return FitGrid(k=k, steady="free", refined=refined, refinement=extra)
+            return FitGrid(k=k, steady="free", refined=refined, **kw)
         return FitGrid(k=np.concatenate([[0.0], k]), steady="continued" if steady == "auto" else "extrapolated",
-                       refined=refined, refinement=extra)
+                       refined=refined, **kw)
     if k_max < lo:
         raise FitError(f"the {what} fit's k_max = {k_max:.6g} is below the lowest k of the data "
                        f"({lo:.6g}); the data cover [{lo:.6g}, {hi:.6g}]")

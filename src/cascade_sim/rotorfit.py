@@ -267,7 +267,7 @@ def motion_grid(rotor: Rotor, source: AeroSource, k: ArrayLike | None, k_max: fl
 
 
 def gust_grid(source: AeroSource, gust_k_max: float | None, default_k_max: float, explicit: bool,
-              steady, beta: NDArray | None = None) -> FitGrid:
+              steady, beta: NDArray | None = None, refine_step: float | None = None) -> FitGrid:
     """The gust fit's grid: 61 points up to `gust_k_max` (None: `default_k_max`).
 
     Parameters
@@ -283,6 +283,8 @@ def gust_grid(source: AeroSource, gust_k_max: float | None, default_k_max: float
     beta : ndarray, optional
         The rotor's interblade phases: refine an operator's grid at its branch points
         (:func:`fitdata.refine_grid`).
+    refine_step : float, optional
+        The refinement's h (the motion grid's, so that both grids share their refinement points).
 
     Returns
     -------
@@ -290,7 +292,7 @@ def gust_grid(source: AeroSource, gust_k_max: float | None, default_k_max: float
     """
     gk = gust_k_max if gust_k_max is not None else default_k_max
     return fitdata.fit_grid(source, gk, explicit=gust_k_max is not None and explicit, n=61,
-                            steady=steady, what="gust", beta=beta)
+                            steady=steady, what="gust", beta=beta, refine_step=refine_step)
 
 
 def steady_trends(motion, gust, mgrid: FitGrid, ggrid: FitGrid) -> dict:

@@ -324,7 +324,8 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
     motion, mgrid = _fit_part(rotor, source, mgrid, slice(0, d), False, exact_k0, steady_zero_columns(rotor),
                               noise, tol, "motion", max_poles, damping_floor, weights, memo)
     ggrid = gust_grid(source, gust_k_max, float(mgrid.k.max()), explicit, steady,
-                      beta=interblade_phases(rotor.n_blades) if refine else None)
+                      beta=interblade_phases(rotor.n_blades) if refine else None,
+                      refine_step=mgrid.refine_step or None)    # the motion grid's: shared points
     gust, ggrid = _fit_part(rotor, source, ggrid, slice(d, d + 1), True, exact_k0, None, noise, tol, "gust",
                             max_poles, damping_floor, memo=memo)
     trend = steady_trends(motion, gust, mgrid, ggrid)
