@@ -157,9 +157,11 @@ def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_again
     refuses the refinement points nearest each cut-on: the kept data are the source's own at
     the kept k, the refused k are listed in ``dropped``, each refinement point is asked alone
     (a refusal costs that point), side by side from the outermost inwards, and the points
-    inside the first refused one are not asked (listed too); refused refinement points do not
-    count against the quarter-of-the-base limit (here they are 40 % of the refinement) while
-    refused base points do."""
+    inside the first refused one are not asked (listed too); the edge of the refusal is then
+    sought by BISECT_STEPS bisections between the refused point and the accepted one outside it
+    (here both accepted: at 1.5 d and 1.25 d, d the refused point's distance from k_c, the next
+    offset out being 2 d); refused refinement points do not count against the
+    quarter-of-the-base limit (here they are 40 % of the refinement) while refused base points do."""
     src = SqrtCascade()
     beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
     g = fitdata.fit_grid(src, K_MAX, n=41, beta=beta)
@@ -179,12 +181,19 @@ def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_again
         return src.data(k)
 
     g2, q = fitdata.evaluate_on_grid(evaluate, g)
-    assert set(g2.dropped) == bad and g2.k.size == g.k.size - len(bad)
+    sides = len(bad) // 3
+    assert fitdata.BISECT_STEPS == 2
+    added = np.setdiff1d(g2.k, g.k)                             # the bisection points
+    assert set(g2.dropped) == bad and g2.k.size == g.k.size - len(bad) + 2 * sides == g.k.size - len(bad) + added.size
+    assert set(added.tolist()) <= set(g2.refinement)
+    d3 = fitdata.geometric_offsets()[-3] * h
+    dist = np.sort(np.min(np.abs(added[:, None] - kc[None, :]), axis=1))
+    np.testing.assert_allclose(dist, np.repeat([1.25 * d3, 1.5 * d3], sides), rtol=1e-9)
     np.testing.assert_array_equal(q, src.data(g2.k_source))
     # one by one, outermost first: of the 3 refused per side only the outermost is asked
     inner = {x for x in bad if np.min(np.abs(x - kc)) < fitdata.geometric_offsets()[-2] * h * 1.01}
     assert len(inner) == 2 * len(bad) // 3
-    assert sum(c == 1 for c in calls) == len(g.refinement) - len(inner)
+    assert sum(c == 1 for c in calls) == len(g.refinement) - len(inner) + 2 * sides
     assert not inner & set(asked) and set(g.refinement) - inner <= set(asked)
     assert max(calls) == g.k.size - len(g.refinement)           # the base grid in one call
     # base points refused beyond a quarter of the base grid: FitError

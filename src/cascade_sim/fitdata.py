@@ -154,6 +154,9 @@ REFINE_BASE_POINTS = 41
 #: refinement points closer than this (× h, scaled by the smallest offset / REFINE_OFFSETS[0]) to
 #: another point are not added
 REFINE_MIN_GAP = 0.02
+#: bisection steps towards the edge of an operator's refusal next to a branch point
+#: (:func:`evaluate_on_grid`)
+BISECT_STEPS = 2
 #: the ways a source asks its grid to be refined (``source.grid_refinement``)
 REFINEMENTS = ("strip", "geometric")
 
@@ -284,6 +287,16 @@ def evaluate_points(evaluate, k: NDArray) -> tuple[NDArray, NDArray, list[tuple[
     return np.asarray(keep, dtype=float), np.asarray(rows), refused
 
 
+def _outer_neighbour(keep: NDArray, k: float, branch_points) -> float | None:
+    """The accepted point next to k on the side away from its nearest branch point, or None."""
+    kc = np.asarray(branch_points, float)
+    if kc.size == 0:
+        return None
+    up = k > kc[np.argmin(np.abs(kc - k))]
+    out = keep[keep > k] if up else keep[keep < k]
+    return (float(out.min()) if up else float(out.max())) if out.size else None
+
+
 def refinement_sides(k: NDArray, branch_points) -> list[list[int]]:
     """The refinement points grouped by side of their nearest branch point, each group ordered
     from the outermost point inwards (the order :func:`evaluate_on_grid` asks them in).
@@ -352,6 +365,7 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
         return grid, evaluate(ks)
     extra = np.isin(ks, np.asarray(grid.refinement, dtype=float))
     keep, rows, refused = evaluate_points(evaluate, ks[~extra])
+    bisected: list = []
     if extra.any():
         kx, parts, refused_extra = ks[extra], [], []
         for side in refinement_sides(kx, grid.branch_points):      # outermost first
@@ -361,6 +375,20 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
                     parts.append(got_i)
                     continue
                 refused_extra += got_i[2] + [(float(kx[m]), "inside a refused point") for m in side[j + 1:]]
+                # the refusal's edge, by bisection towards the last accepted point outside it
+                outer = float(kx[side[j - 1]]) if j else _outer_neighbour(keep, float(kx[i]), grid.branch_points)
+                if outer is not None:
+                    good, bad = outer, float(kx[i])
+                    for _ in range(BISECT_STEPS):
+                        m = 0.5 * (good + bad)
+                        got_m = evaluate_points(evaluate, np.array([m]))
+                        if got_m[0].size:
+                            parts.append(got_m)
+                            bisected.append(m)
+                            good = m
+                        else:
+                            refused_extra += got_m[2]
+                            bad = m
                 break                                   # the points nearer the branch point: not asked
         got = parts
         if got:
@@ -383,7 +411,8 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     head = grid.k[:grid.k.size - ks.size]                   # the k = 0 anchor, when there is one
     new = FitGrid(k=np.concatenate([head, keep]), steady=grid.steady, finite=grid.finite,
                   refined=grid.refined, dropped=tuple(grid.dropped) + tuple(refused),
-                  refinement=grid.refinement, branch_points=grid.branch_points, refine_step=grid.refine_step)
+                  refinement=tuple(sorted(grid.refinement + tuple(bisected))), branch_points=grid.branch_points,
+                  refine_step=grid.refine_step)
     return new, rows
 
 
