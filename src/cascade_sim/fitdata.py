@@ -40,13 +40,16 @@ without k = 0.  The rules, one place for all of them:
   :data:`REFINE_OFFSETS`; the supersonic cascade d = 0.4/2^j, j = 0 … 7 (0.4 h down to
   h/320: :func:`geometric_offsets`).  A rational function follows √(k − k_c) only on points
   graded towards k_c (each interval a fixed fraction of its distance from k_c: Newman's
-  rational approximation of |x|, the clustered poles of Gopal & Trefethen's lightning
-  approximations); with 0.03 … 0.4 h only, fan14_supersonic's fit missed 1 % between its
-  points (1.9 %), and on the closed form of tests/test_fit_refinement.py 6 halvings leave
-  1.5 %, 8 meet 1 %.  The innermost points lie where the operator may refuse them (the
-  supersonic cascade within ~2e-4 … 1.3e-3 of a cut-on); a refused refinement point is
-  dropped and listed and, being expected, does not count towards the limit on refused points
-  (:func:`evaluate_on_grid`).  The subsonic cascade does not ask (``docs/compressible.md``).
+  rational approximation of |x|, Michigan Math. J. 11, 1964; the exponentially clustered poles
+  of Gopal & Trefethen, SIAM J. Numer. Anal. 57, 2019); with 0.03 … 0.4 h only,
+  fan14_supersonic's fit missed 1 % between its points (1.9 %), and on the closed form of
+  tests/test_fit_refinement.py 6 halvings leave 1.5 %, 8 meet 1 %.  The innermost points lie where the operator may refuse them (the
+  supersonic cascade within ~2e-4 … 1.3e-3 of a cut-on): they are asked one by one, from the
+  outermost inwards on each side, not inside a refused one, the refusal's edge found by
+  :data:`BISECT_STEPS` bisections; a refused refinement point is dropped and listed and,
+  being expected, does not count towards the limit on refused points (:func:`evaluate_on_grid`).
+  The gust grid takes the motion grid's h (``refine_step``): the two share their refinement
+  points.  The subsonic cascade does not ask (``docs/compressible.md``).
 * **An operator without a steady solution at some β.**  A source with ``steady_singular``
   (the supersonic cascade: β = 0, k = 0 is the unique-incidence point, where no steady flow
   with the given upstream direction exists) is never evaluated at k = 0: its default grid
