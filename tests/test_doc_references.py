@@ -9,13 +9,29 @@ from __future__ import annotations
 
 import importlib
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PAGES = [ROOT / "README.md", ROOT / "docs_table_format.md", *sorted((ROOT / "docs").rglob("*.md"))]
-PAGES = [p for p in PAGES if "_build" not in p.parts]
+#: what ``make docs`` writes under docs/ (docs/conf.py: ``_generated``; Sphinx: ``_build``)
+BUILT = ("_build", "_generated")
+
+
+def doc_pages(root: Path) -> list[Path]:
+    """The documentation's source pages under ``root``: the README, the table format page and
+    every ``docs/**/*.md`` except what ``make docs`` writes (:data:`BUILT`).  A built page must
+    not be a test parameter: docs/_generated/readme.md (the README copied by docs/conf.py) is
+    there only once ``make docs`` ran, so the suite collected one test more in a checkout that
+    had built the docs than in a fresh clone (CI runs ``make test`` before ``make docs``)."""
+    docs = sorted(p for p in (root / "docs").rglob("*.md")
+                  if not any(b in p.relative_to(root / "docs").parts for b in BUILT))
+    return [root / "README.md", root / "docs_table_format.md", *docs]
+
+
+PAGES = doc_pages(ROOT)
 
 #: a quoted repository path: `src/...`, `tests/x.py::test_y`, `benchmarks/...`, ...
 _PATH = re.compile(r"`((?:src|tests|benchmarks|models|scenarios|tools|examples)/[^`\s]*)`")
@@ -72,3 +88,32 @@ def test_design_module_table_names_every_module():
 
 #: the sub-packages whose design.md row lists its modules by name
 ENUMERATED = ("cli", "api", "stability", "timedomain", "rfa", "plots")
+
+
+def test_doc_pages_leave_out_what_make_docs_builds(tmp_path):
+    """The collection must not depend on whether ``make docs`` ran: a tree with a source page
+    and the two build outputs (docs/_generated/readme.md as docs/conf.py writes it, a page in
+    docs/_build) gives the source pages only, and the same list before and after the build."""
+    for rel in ("README.md", "docs_table_format.md", "docs/design.md", "docs/reference/cli.md"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text("x")
+    before = doc_pages(tmp_path)
+    for rel in ("docs/_generated/readme.md", "docs/_build/html/_sources/x.md"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text("x")
+    after = doc_pages(tmp_path)
+    assert after == before
+    assert [str(p.relative_to(tmp_path)) for p in after] == [
+        "README.md", "docs_table_format.md", "docs/design.md", "docs/reference/cli.md"]
+
+
+def test_doc_pages_are_tracked_files():
+    """Every page the test is parametrised over is a file under version control (``git
+    ls-files``), so a fresh clone collects the same tests as a working copy with build output
+    (docs/_generated/, docs/_build/, out/ from ``make docs`` and ``make demo``)."""
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout: the tracked files are unknown")
+    tracked = set(subprocess.run(["git", "ls-files", "-z", "--", "*.md"], cwd=ROOT, check=True,
+                                 capture_output=True, text=True).stdout.split("\0"))
+    untracked = [str(p.relative_to(ROOT)) for p in PAGES if str(p.relative_to(ROOT)) not in tracked]
+    assert not untracked, untracked
