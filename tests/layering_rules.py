@@ -62,7 +62,8 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("aero/structure", ("cascade_sim.aero", "cascade_sim.structure", "cascade_sim.limits")),
     ("floor", ("cascade_sim.errors", "cascade_sim.io_utils", "cascade_sim.transforms",
                "cascade_sim.options", "cascade_sim.validity", "cascade_sim.heartbeat",
-               "cascade_sim.discrete", "cascade_sim._kernels", "cascade_sim._compat")),
+               "cascade_sim.discrete", "cascade_sim._kernels", "cascade_sim._compat",
+               "cascade_sim.cachelimit")),
 ]
 
 #: imports from a lower layer to a higher one that are allowed: (importer prefix, imported

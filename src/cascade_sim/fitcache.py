@@ -27,6 +27,9 @@ once and comes back as one object.  Written through :func:`cascade_sim.io_utils.
 with it and raised again on every load, so a cached fit warns as the fit did.  The result is the
 same object, bit for bit (docs/fit_cache.md).
 
+Size: at most ``CASCADE_SIM_CACHE_MAX_MB`` (default 256 MB) of fits; after each store the
+least recently used go first (:mod:`cascade_sim.cachelimit`; a hit counts as a use).
+
 Off switch: ``CASCADE_SIM_NO_FIT_CACHE=1`` in the environment, ``cache=False`` to the wrapped
 function, or the :func:`disabled` context.  Inputs that cannot be pickled (to hash them; a
 hash, nothing is loaded from it) are fitted uncached, and so is a result holding something
@@ -49,6 +52,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from . import cachelimit
 from ._kernels import cache_dir
 from .io_utils import atomic_path
 
@@ -233,13 +237,14 @@ def _load(path: Path):
         return None
 
 
-def _store(path: Path, value) -> None:
+def _store(path: Path, value) -> bool:
+    """Write ``value`` to ``path``; whether it was written."""
     memo: dict = {"arrays": [], "a": {}, "n": {}}
     arrays = memo["arrays"]
     try:
         head = {"format": _FORMAT.decode().rstrip("\0"), "value": _encode(value, memo)}
     except (TypeError, RecursionError):
-        return  # not storable as arrays + JSON: this fit stays uncached
+        return False  # not storable as arrays + JSON: this fit stays uncached
     head["arrays"] = len(arrays)
     members = {f"a{i}": a for i, a in enumerate(arrays)}
     members["structure"] = np.frombuffer(json.dumps(head).encode(), dtype=np.uint8)
@@ -247,7 +252,8 @@ def _store(path: Path, value) -> None:
         with atomic_path(path, suffix=_SUFFIX) as tmp:
             np.savez(tmp, **members)
     except OSError:
-        pass  # a cache that cannot be written is no cache, not an error
+        return False  # a cache that cannot be written is no cache, not an error
+    return True
 
 
 def cached(fit: Callable) -> Callable:
@@ -263,9 +269,11 @@ def cached(fit: Callable) -> Callable:
         key = cache_key(rotor, source, args, kwargs) if (cache and enabled()) else None
         if key is None:
             return fit(rotor, source, *args, **kwargs)
+        limit = cachelimit.max_bytes()  # a bad limit is refused before the fit, not after it
         path = fit_cache_dir() / f"{key}{_SUFFIX}"
         hit = _load(path)
         if hit is not None:
+            cachelimit.touch(path)  # least recently used goes first (cachelimit.prune)
             result, caught = hit
             for w in caught:
                 warnings.warn_explicit(w[0], w[1], w[2], w[3])
@@ -277,7 +285,8 @@ def cached(fit: Callable) -> Callable:
         for w in rec:
             caught.append((w.message, w.category, w.filename, w.lineno))
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-        _store(path, (result, caught))
+        if _store(path, (result, caught)):
+            cachelimit.prune(fit_cache_dir(), f"*{_SUFFIX}", keep=path, limit=limit)
         return result
 
     wrapper.__wrapped_fit__ = fit

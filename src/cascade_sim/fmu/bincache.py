@@ -23,6 +23,9 @@ written through :func:`cascade_sim.io_utils.atomic_path` (temporary file and ren
 processes (pytest-xdist workers) building the same key at once each write a whole entry and the
 last rename wins.
 
+Size: at most ``CASCADE_SIM_CACHE_MAX_MB`` (default 256 MB) of binaries; after each store the
+least recently used go first (:mod:`cascade_sim.cachelimit`; a hit counts as a use).
+
 Off switch: ``CASCADE_SIM_NO_FMU_CACHE=1`` in the environment, or ``cache=False`` to
 :func:`cascade_sim.fmu.compile_binary`: every export then compiles (as before the cache).
 """
@@ -38,6 +41,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from .. import cachelimit
 from .._kernels import cache_dir
 from ..io_utils import atomic_path, file_mode
 
@@ -63,10 +67,18 @@ def enabled(cache: bool | None = None) -> bool:
     Returns
     -------
     bool
+
+    Raises
+    ------
+    OptionError
+        The cache is on and ``$CASCADE_SIM_CACHE_MAX_MB`` is not a positive number
+        (:func:`cascade_sim.cachelimit.max_bytes`): refused before anything is compiled.
     """
-    if cache is not None:
-        return bool(cache)
-    return os.environ.get(ENV_OFF, "").strip().lower() not in ("1", "true", "yes", "on")
+    on = bool(cache) if cache is not None else (
+        os.environ.get(ENV_OFF, "").strip().lower() not in ("1", "true", "yes", "on"))
+    if on:
+        cachelimit.max_bytes()
+    return on
 
 
 def binary_cache_dir() -> Path:
@@ -164,6 +176,7 @@ def load(key: str, target: Path) -> bool:
         return False
     with atomic_path(target, suffix=target.suffix) as tmp:
         tmp.write_bytes(payload)
+    cachelimit.touch(_entry(key))  # least recently used goes first (cachelimit.prune)
     mode = file_mode()
     os.chmod(target, mode | (mode & 0o444) >> 2)  # executable where readable, as the linker writes it
     return True
@@ -185,4 +198,5 @@ def store(key: str, library: Path) -> None:
         with atomic_path(_entry(key), suffix=".part") as tmp:
             tmp.write_bytes(_HEADER.pack(_ENTRY_MAGIC, len(payload), hashlib.sha256(payload).digest()) + payload)
     except OSError:
-        pass
+        return
+    cachelimit.prune(binary_cache_dir(), "fmu-*.bin", keep=_entry(key))
