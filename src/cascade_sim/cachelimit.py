@@ -28,7 +28,7 @@ __all__ = ["ENV_MAX", "DEFAULT_MAX_MB", "max_bytes", "prune", "touch"]
 
 #: environment variable with the limit per cache folder, in megabytes (10⁶ bytes)
 ENV_MAX = "CASCADE_SIM_CACHE_MAX_MB"
-#: the default limit per folder: about a hundred fan14-sized fits (one is ~0.7 MB), or every
+#: the default limit per folder: about a hundred fan14-sized fits (one is 0.85 MB), or every
 #: fit of a few sessions' work on the shipped models
 DEFAULT_MAX_MB = 256.0
 
