@@ -201,3 +201,29 @@ def test_refused_refinement_points_are_dropped_one_by_one_and_do_not_count_again
     bad |= set(base[: len(base) // 3])
     with pytest.raises(FitError, match="base points"):
         fitdata.evaluate_on_grid(evaluate, g)
+
+
+def test_a_refused_base_point_is_bracketed_by_bisection_towards_its_accepted_neighbours():
+    """A base point the operator refuses takes a whole k away from every wave (the supersonic
+    cascade over k 1.45-1.5: one wave's image sum short of its tol).  On a refining grid, both
+    edges of the refusal are sought by BISECT_STEPS = 2 bisections from the refused point
+    towards its accepted neighbours (identity: the added points are the midpoints, then the
+    midpoints of the accepted midpoint and the refused point)."""
+    src = SqrtCascade()
+    beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
+    g = fitdata.fit_grid(src, K_MAX, n=41, beta=beta)
+    r = 1.1                                            # a base point, 0.2 from the cut-on 1.3
+    assert r in set(g.k.tolist()) and r not in set(g.refinement)
+    lo, hi = g.k[g.k < r].max(), g.k[g.k > r].min()
+
+    def evaluate(k):
+        if np.any(np.isclose(np.atleast_1d(k), r, rtol=0, atol=1e-12)):
+            raise AeroError("refused: image sum short of its tol")
+        return src.data(k)
+
+    g2, q = fitdata.evaluate_on_grid(evaluate, g)
+    added = np.setdiff1d(g2.k, g.k)
+    want = [lo + 0.5 * (r - lo), lo + 0.75 * (r - lo), r + 0.25 * (hi - r), r + 0.5 * (hi - r)]
+    np.testing.assert_allclose(added, want, rtol=0, atol=1e-15)
+    assert g2.dropped == (r,) and set(added.tolist()) <= set(g2.refinement)
+    np.testing.assert_array_equal(q, src.data(g2.k_source))

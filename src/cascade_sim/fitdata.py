@@ -340,7 +340,9 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     that side are not asked: an operator's refusals grow towards its singularity (the
     supersonic cascade's image sum converges more slowly as the upstream mode nears cut-off),
     and a refused point costs a full evaluation (measured on fan14_supersonic: 168 of 352
-    refinement points refused, 275 s of a 277 s CPU fit in the operator).  The refused points
+    refinement points refused, 275 s of a 277 s CPU fit in the operator); the edge of the
+    refusal is sought by :data:`BISECT_STEPS` bisections towards the accepted point outside
+    it, and so are both edges of a refused base point's (refining grids only).  The refused points
     and those not asked are left out of the grid and listed in ``dropped`` (module docstring).
     A table's grid is never thinned (its error propagates).
 
@@ -393,6 +395,25 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
                             refused_extra += got_m[2]
                             bad = m
                 break                                   # the points nearer the branch point: not asked
+        # the edges of the refusals of base points (a refusal there takes a whole k away from every
+        # wave: the supersonic cascade's image sum of one wave short of its tol over k 1.45-1.5),
+        # sought as those next to a branch point, towards both accepted neighbours
+        acc = np.sort(np.concatenate([keep] + [p[0] for p in parts]))
+        for r, _ in refused:
+            for nb in (acc[acc < r][-1:], acc[acc > r][:1]):
+                if not nb.size:
+                    continue
+                good, bad = float(nb[0]), r
+                for _ in range(BISECT_STEPS):
+                    m = 0.5 * (good + bad)
+                    got_m = evaluate_points(evaluate, np.array([m]))
+                    if got_m[0].size:
+                        parts.append(got_m)
+                        bisected.append(m)
+                        good = m
+                    else:
+                        refused_extra += got_m[2]
+                        bad = m
         got = parts
         if got:
             k_all = np.concatenate([keep] + [p[0] for p in got])
