@@ -291,3 +291,16 @@ def test_fan14_supersonic_figure_names_the_row_and_column_it_draws(tmp_path):
     csu._figure(ctx, k, q2, k[:-1] + 0.05, q2[:-1], Part2(), 2, 1, np.array([0.45]), ("torsion",),
                 ("lift", "moment"))
     assert kept["fig"].axes[0].get_ylabel() == "|k²A|, moment per torsion, wave 2"
+
+
+def test_fan14_supersonic_held_out_points_near_the_cut_ons_are_not_fit_points():
+    """The case's held-out points beside the cut-ons (cases_supersonic.near_cut_k): k_c ± d for
+    every d of NEAR_CUT, inside (0, k_max], and none within SAME_K of a fit point (identity)."""
+    from cascade_sim.verification import cases_supersonic as csu
+
+    cuts = [np.array([0.3, 1.9]), np.array([0.01])]
+    fit_k = [np.array([0.3 + csu.NEAR_CUT[0], 0.5])]
+    k = csu.near_cut_k(cuts, 1.91, fit_k)
+    want = sorted({round(c + s * d, 12) for c in (0.3, 1.9, 0.01) for d in csu.NEAR_CUT for s in (-1, 1)
+                   if 0 < c + s * d <= 1.91} - {round(0.3 + csu.NEAR_CUT[0], 12)})
+    np.testing.assert_allclose(k, want, rtol=0, atol=1e-12)
