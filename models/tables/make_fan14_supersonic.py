@@ -189,6 +189,7 @@ def make(path: Path, quiet: bool = False) -> AeroTable:
     data = np.stack(rows, axis=1)
     table = AeroTable(beta_deg, np.array(ks), data, elastic_axis=AXIS, gust_reference="midchord",
                       convention="k2l", source=str(path), degrees=True, mach=MACH,
+                      gap_chord=GAP_CHORD, stagger=STAGGER,
                       description=(f"supersonic flat-plate cascade M={MACH} s/c={GAP_CHORD:.6f} "
                                    f"stagger {STAGGER:g} deg a={AXIS:+g}, {N_PANELS} cells, image-sum "
                                    f"estimate <= {worst:.1e}; see make_fan14_supersonic.py"))

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import fitdata
+from . import cutoff_order, fitdata
 from .rfa import poles as rfa_poles
 from .rfa.continuation import continuation_at_zero
 from .aero.source import AeroSource
@@ -98,6 +98,8 @@ class WaveRotorFit(RotorFit):
                 "k_refined": int(g.refined) if g else 0,
                 "k_refused": [float(x) for x in g.dropped] if g else [],
                 "waves": f.report()}
+            if "cutoff" in f.info:
+                out[part]["cutoff"] = f.info["cutoff"]
             if "station_terms" in f.info:
                 out[part]["station_terms"] = f.info["station_terms"]
             if self.noise:
@@ -112,7 +114,8 @@ class WaveRotorFit(RotorFit):
 
 
 def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, proper: bool, exact_k0: bool,
-              zero_cols, noise, tol, what, max_poles, damping_floor, weights=None, memo: dict | None = None):
+              zero_cols, noise, tol, what, max_poles, damping_floor, weights=None, memo: dict | None = None,
+              min_poles=1):
     """One part (motion or gust) on its grid, with the k = 0 anchor the grid asks for; a
     table's fit is then checked between its points (:func:`_check_between_points`).
 
@@ -138,22 +141,23 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
     qs = np.swapaxes(qk, 0, 1)                                             # (S, n_k, N, R, c)
     args = (grid, proper, exact_k0, zero_cols, noise, what, max_poles, damping_floor, weights)
     if len(parts) > 1:
-        f = _fit_station_terms(qs, tol, *args)
+        f = _fit_station_terms(qs, tol, *args, min_poles=min_poles)
     else:
-        f = _fit_data(qs[0], tol, *args)
+        f = _fit_data(qs[0], tol, *args, min_poles=min_poles)
     if grid.finite:
         _check_between_points(rotor, source, grid, cols, f, what)
     return f, grid
 
 
 def _fit_data(q, tol, grid, proper, exact_k0, zero_cols, noise, what, max_poles, damping_floor,
-              weights, scale=None) -> rfa_poles.WaveFit:
+              weights, scale=None, min_poles=1) -> rfa_poles.WaveFit:
     """The per-wave fit of the data q (n_k, N, R, c) at ``grid.k_source``, anchored at k = 0 as
-    the grid asks (module docstring); ``scale``: the error scale (``fit_waves``)."""
+    the grid asks (module docstring); ``scale``: the error scale, ``min_poles``: the fewest
+    poles per wave (``fit_waves``)."""
     def fit(k, data, a0):
         w = weights if weights is not None else noise_weights(k, data, noise)
         return rfa_poles.fit_waves(k, data, A0=a0, proper=proper, tol=tol, max_poles=max_poles, weights=w,
-                                   damping_floor=damping_floor, what=what, scale=scale)
+                                   damping_floor=damping_floor, what=what, scale=scale, min_poles=min_poles)
 
     if grid.steady in ("extrapolated", "continued"):
         if grid.steady == "extrapolated":
@@ -173,7 +177,7 @@ def _fit_data(q, tol, grid, proper, exact_k0, zero_cols, noise, what, max_poles,
 
 
 def _fit_station_terms(qs: np.ndarray, tol: float, grid: FitGrid, proper, exact_k0,
-                       zero_cols, noise, what, max_poles, damping_floor, weights) -> rfa_poles.WaveFit:
+                       zero_cols, noise, what, max_poles, damping_floor, weights, min_poles=1) -> rfa_poles.WaveFit:
     """A strip blade with compressible stations, fitted term by term of the strip sum.
 
     Q(β, k) = Σ_s Q_s(β, k) (:mod:`cascade_sim.aero.strip`): every station group's term has
@@ -202,7 +206,7 @@ def _fit_station_terms(qs: np.ndarray, tol: float, grid: FitGrid, proper, exact_
     f = fits = None
     for share in (a / np.sqrt(np.sum(a * a)), a / np.sum(a)):     # in quadrature, then the strict bound
         fits = [_fit_data(x, tol * float(w), grid, proper, exact_k0, zero_cols, noise, what, max_poles,
-                          damping_floor, weights, scale) for x, w in zip(qs, share)]
+                          damping_floor, weights, scale, min_poles) for x, w in zip(qs, share)]
         f = _sum_wave_fits(fits, tol)
         if f.wave_error.max() <= tol:
             break
@@ -274,7 +278,7 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
                     k_max: float | None = None, gust_k_max: float | None = None, exact_k0: bool = True,
                     steady: str = "auto", noise: float | None = None, k_points: int = 41,
                     max_poles: int = rfa_poles.MAX_POLES, damping_floor: float = rfa_poles.DAMPING_FLOOR,
-                    weights=None, **_ignored) -> WaveRotorFit:
+                    weights=None, cutoff_poles: int = cutoff_order.CUTOFF_POLES, **_ignored) -> WaveRotorFit:
     """Fit the rotor's aerodynamics with complex poles per travelling wave (module docstring).
 
     Parameters
@@ -293,6 +297,10 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
         Cap on the poles per wave (default 24).
     damping_floor : float
         Every pole Re a ≤ −damping_floor·|a|.
+    cutoff_poles : int
+        The fewest poles of a motion wave pair one of whose blade modes sits on its acoustic
+        cut-on at the rotor's flow (:func:`cascade_sim.cutoff_order.cutoff_floors`; default
+        30; 1: off).  Recorded in ``motion.info["cutoff"]``.
 
     Returns
     -------
@@ -307,8 +315,12 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
     refine = hasattr(source, "station_parts")
     mgrid, explicit = motion_grid(rotor, source, k, k_max, k_points, steady, refine=refine)
     memo: dict = {}
+    floors, cutoff = cutoff_order.cutoff_floors(rotor, source, rotor.n_blades, k_grid=mgrid.k_source,
+                                                poles=int(cutoff_poles))
     motion, mgrid = _fit_part(rotor, source, mgrid, slice(0, d), False, exact_k0, steady_zero_columns(rotor),
-                              noise, tol, "motion", max_poles, damping_floor, weights, memo)
+                              noise, tol, "motion", max_poles, damping_floor, weights, memo,
+                              min_poles=floors)
+    motion.info["cutoff"] = cutoff
     ggrid = gust_grid(source, gust_k_max, float(mgrid.k.max()), explicit, steady,
                       beta=interblade_phases(rotor.n_blades) if refine else None)
     gust, ggrid = _fit_part(rotor, source, ggrid, slice(d, d + 1), True, exact_k0, None, noise, tol, "gust",
@@ -350,6 +362,7 @@ def fit_rotor_auto(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
     if method not in AUTO_METHODS:
         raise FitError(f"method must be one of {AUTO_METHODS}, got {method!r}")
     t = rfa_poles.DEFAULT_TOL if tol is None else float(tol)
+    cutoff_poles = options.pop("cutoff_poles", cutoff_order.CUTOFF_POLES)   # the complex-pole fit's only
     if method == "auto" and not _compressible(source):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -360,7 +373,7 @@ def fit_rotor_auto(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
             return rf
     for key in ("drop_a1", "drop_a2", "target", "poles", "gust_lags"):
         options.pop(key, None)
-    return fit_rotor_poles(rotor, source, tol=t, **options)
+    return fit_rotor_poles(rotor, source, tol=t, cutoff_poles=cutoff_poles, **options)
 
 
 class FitSource(AeroSource):

@@ -72,7 +72,7 @@ VERSION = 1
 FILE_COLUMNS = ("beta_deg", "k") + tuple(f"{c}_{part}" for c in COEFFS for part in ("re", "im"))
 #: Metadata keys of a CSV file (``# key = value`` lines at the top).
 CSV_METADATA_KEYS = ("format", "version", "elastic_axis", "gust_reference", "convention",
-                     "description", "mach")
+                     "description", "mach", "gap_chord", "stagger")
 #: Accepted ``convention`` values: ℓ (eq.B4) or k²ℓ in the coefficient columns.
 CONVENTIONS = ("ell", "k2l")
 #: Accepted ``gust_reference`` values.
@@ -217,6 +217,11 @@ class AeroTable(AeroSource):
         it (metadata ``mach``); None: not stated.  A table with mach > 0 is compressible:
         ``fit --method auto`` goes straight to the complex-pole family, as for a
         compressible operator (:func:`cascade_sim.statespace_poles.fit_rotor_auto`).
+    gap_chord, stagger : float, optional
+        The cascade's s/c and stagger (degrees from axial) when the table states them
+        (metadata ``gap_chord``, ``stagger``); with ``mach`` they give the acoustic cut-ons
+        (:meth:`cut_ons`), which the complex-pole fit raises the order at where a blade
+        mode sits on one (:mod:`cascade_sim.cutoff_order`).  None: not stated.
     degrees : bool
         ``beta`` is in degrees (kept exactly, so files round-trip bit for bit).
 
@@ -235,10 +240,11 @@ class AeroTable(AeroSource):
     def __init__(self, beta: ArrayLike, k: ArrayLike, data: ArrayLike, *, elastic_axis: float,
                  gust_reference: str = "midchord", convention: str = "ell",
                  source: str | None = None, description: str = "", degrees: bool = False,
-                 mach: float | None = None):
+                 mach: float | None = None, gap_chord: float | None = None, stagger: float | None = None):
         self.source = str(source) if source is not None else "AeroTable"
         where = self.source
         self.mach = _check_mach(where, mach)
+        self.gap_chord, self.stagger = _check_cascade(where, gap_chord, stagger)
         self.convention = check_choice(where, "convention", convention, CONVENTIONS)
         self.gust_reference = check_choice(where, "gust_reference", gust_reference,
                                             GUST_REFERENCES)
@@ -328,10 +334,43 @@ class AeroTable(AeroSource):
         q = np.asarray(source.k2l(b, kk), dtype=complex)
         data = q / (kk**2)[None, :, None, None] if convention == "ell" else q
         m = getattr(source, "mach", None)
-        return cls(b, kk, data, elastic_axis=source.elastic_axis,
+        sc, xi = getattr(source, "gap_chord", None), getattr(source, "stagger_deg", None)
+        cascade = {} if sc is None or xi is None else {"gap_chord": float(sc), "stagger": float(xi)}
+        return cls(b, kk, data, elastic_axis=source.elastic_axis, **cascade,
                    gust_reference=source.gust_reference, convention=convention, source=where,
                    description=f"tabulated from {name}" if description is None else description,
                    mach=float(m) if isinstance(m, (int, float)) and not isinstance(m, bool) and m > 0 else None)
+
+    def cut_ons(self, beta: ArrayLike, k_max: float) -> list[NDArray[np.float64]] | None:
+        """The acoustic cut-ons 0 < k ≤ k_max of every β of the cascade the table states
+        (``mach``, ``gap_chord``, ``stagger``): the supersonic cut-offs
+        (:func:`cascade_sim.aero.supersonic.cutoff_k`, mach > 1) or the subsonic acoustic
+        resonances (:func:`cascade_sim.aero.subsonic.resonance_k`, 0 < mach < 1), the
+        square-root branch points of the coefficients; None when the table does not state
+        its cascade (or mach is 0 or 1).
+
+        Parameters
+        ----------
+        beta : array_like
+            Interblade phases (radians).
+        k_max : float
+
+        Returns
+        -------
+        list of ndarray or None
+            Per β, the sorted k.
+        """
+        m = self.mach
+        if m is None or self.gap_chord is None or m == 0.0 or m == 1.0:
+            return None
+        b = as_beta(beta)
+        if m > 1.0:
+            from .supersonic import cutoff_k
+
+            return cutoff_k(b, self.gap_chord, self.stagger, m, float(k_max))
+        from .subsonic import resonance_k
+
+        return [resonance_k(float(x), m, self.gap_chord, self.stagger, float(k_max)) for x in b]
 
     def at_elastic_axis(self, elastic_axis: float, gust_reference: str | None = None) -> AeroTable:
         """The same table referred to another elastic axis (and optionally gust reference).
@@ -346,7 +385,8 @@ class AeroTable(AeroSource):
         d = shift_gust_reference(d, self.k, self.gust_reference, g)
         return AeroTable(self.beta_deg, self.k, d, elastic_axis=elastic_axis, gust_reference=g,
                          convention=self.convention, source=self.source,
-                         description=self.description, degrees=True, mach=self.mach)
+                         description=self.description, degrees=True, mach=self.mach,
+                         gap_chord=self.gap_chord, stagger=self.stagger)
 
     def with_steady(self, lift_slope: ArrayLike, moment_slope: ArrayLike, *,
                     where: str | None = None) -> AeroTable:
@@ -393,7 +433,8 @@ class AeroTable(AeroSource):
         out = AeroTable(self.beta_deg, np.concatenate([[0.0], self.k]),
                         np.concatenate([q0, self._q], axis=1), elastic_axis=self.elastic_axis,
                         gust_reference=self.gust_reference, convention="k2l", source=self.source,
-                        description=self.description, degrees=True, mach=self.mach)
+                        description=self.description, degrees=True, mach=self.mach,
+                        gap_chord=self.gap_chord, stagger=self.stagger)
         out.steady_origin = "keys"
         return out
 
@@ -519,6 +560,8 @@ class AeroTable(AeroSource):
             meta.append(f"# description = {self.description}")
         if self.mach is not None:
             meta.append(f"# mach = {self.mach!r}")
+        if self.gap_chord is not None:
+            meta += [f"# gap_chord = {self.gap_chord!r}", f"# stagger = {self.stagger!r}"]
         rows = [",".join(map(repr, row)) for row in self._file_columns().tolist()]
         write_atomic(path, "\n".join(meta + [",".join(FILE_COLUMNS)] + rows) + "\n")
 
@@ -529,6 +572,7 @@ class AeroTable(AeroSource):
             "gust_reference": self.gust_reference, "convention": self.convention,
             "description": self.description,
             **({} if self.mach is None else {"mach": self.mach}),
+            **({} if self.gap_chord is None else {"gap_chord": self.gap_chord, "stagger": self.stagger}),
             "beta_deg": self.beta_deg.tolist(), "k": self.k.tolist(),
             "coefficients": {name: {"re": self.data[(...,) + COEFF_INDEX[name]].real.tolist(),
                                     "im": self.data[(...,) + COEFF_INDEX[name]].imag.tolist()}
@@ -697,11 +741,37 @@ def _parse_csv(where: str, text: str) -> AeroTable:
             betas.size, counts[0])
     return AeroTable(betas, kgrid[0], data, elastic_axis=elastic_axis,
                      gust_reference=gust_reference, convention=convention, source=where,
-                     description=meta.get("description", ""), degrees=True, mach=mach)
+                     description=meta.get("description", ""), degrees=True, mach=mach,
+                     gap_chord=meta.get("gap_chord"), stagger=meta.get("stagger"))
 
 
 _JSON_REQUIRED = ("format", "version", "elastic_axis", "beta_deg", "k", "coefficients")
-_JSON_OPTIONAL = ("gust_reference", "convention", "description", "mach")
+_JSON_OPTIONAL = ("gust_reference", "convention", "description", "mach", "gap_chord", "stagger")
+
+
+def _check_cascade(where: str, gap_chord: Any, stagger: Any) -> tuple[float | None, float | None]:
+    """The ``gap_chord`` and ``stagger`` metadata: both stated (s/c > 0, |stagger| < 90 degrees,
+    finite) or neither (None, None)."""
+    if (gap_chord is None) != (stagger is None):
+        key = "stagger" if stagger is None else "gap_chord"
+        raise table_error(where, f"missing; 'gap_chord' and 'stagger' describe the cascade together: "
+                          "give both or neither", key)
+    if gap_chord is None:
+        return None, None
+    out = []
+    for key, v, ok, expected in (("gap_chord", gap_chord, lambda x: x > 0, "the gap-to-chord ratio s/c (a finite number > 0)"),
+                                 ("stagger", stagger, lambda x: abs(x) < 90, "the stagger in degrees from axial "
+                                  "(a finite number, |stagger| < 90)")):
+        try:
+            if isinstance(v, bool):
+                raise TypeError
+            x = float(v)
+        except (TypeError, ValueError):
+            raise table_error(where, f"value {quote(v)} is not a number; expected {expected}", key) from None
+        if not (np.isfinite(x) and ok(x)):
+            raise table_error(where, f"value {quote(v)}; expected {expected}", key)
+        out.append(x)
+    return out[0], out[1]
 
 
 def _check_mach(where: str, mach: Any) -> float | None:
@@ -799,7 +869,7 @@ def _parse_json(where: str, text: str) -> AeroTable:
     return AeroTable(beta, k, data, elastic_axis=float(ea),
                      gust_reference=obj.get("gust_reference", "midchord"), convention=convention,
                      source=where, description=obj.get("description", ""), degrees=True,
-                     mach=obj.get("mach"))
+                     mach=obj.get("mach"), gap_chord=obj.get("gap_chord"), stagger=obj.get("stagger"))
 
 
 __all__ = ["AeroTable", "AeroInterpolationWarning", "read_table", "FILE_COLUMNS", "FORMAT",

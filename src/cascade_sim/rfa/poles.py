@@ -788,6 +788,19 @@ def _symmetrise(a: NDArray, coef: NDArray) -> NDArray:
     return coef
 
 
+def _wave_floors(min_poles, N: int, what: str) -> NDArray[np.int64]:
+    """The fewest poles of every wave (``fit_waves``' ``min_poles``): one integer for all, or
+    one per wave (N; a pair's floor is the larger of its two waves')."""
+    m = np.asarray(min_poles)
+    if m.ndim == 0:
+        m = np.full(N, m)
+    ok = m.shape == (N,) and np.issubdtype(m.dtype, np.integer) and np.all(m >= 1) and np.all(m <= 64)
+    if not ok:
+        raise FitError(f"the {what} fit's min_poles must be an integer in [1, 64] or {N} of them (one "
+                       f"per wave), got {min_poles!r}")
+    return m.astype(int)
+
+
 def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, proper: bool = False,
               tol: float = DEFAULT_TOL, max_poles: int = MAX_POLES, weights: ArrayLike | None = None,
               damping_floor: float = DAMPING_FLOOR, what: str = "motion", min_poles: int = 1,
@@ -861,18 +874,23 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     guess = None
     mid, h = 0.5 * (k[1:] + k[:-1]), np.diff(k)
     spacing = lambda x: np.interp(x, mid, h)
+    floors = _wave_floors(min_poles, N, what)
     for n in range(N // 2 + 1):
         p, H, s, w, self_conj, chk = _wave_problem(k, data, n, weights, check, scale_a)
         a0 = None if A0a is None else A0a[n].ravel()
         if self_conj and a0 is not None:
             a0 = a0.real.astype(complex)
         n_unk = (1 if a0 is None else 0) + npoly
-        top = min(max_poles, max(1, (n_pts - n_unk) // 2 - 1))
+        lo_n = int(max(floors[n], floors[(-n) % N]))     # the pair's floor (both waves' fit)
+        raised = lo_n > int(floors.min())
+        # a raised wave's floor may exceed the cap: its cap is its floor
+        top = min(max(max_poles, lo_n), max(1, (n_pts - n_unk) // 2 - 1))
         wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
-        got = _search_order(wave, min(min_poles, top), min_poles, guess)
+        g_n = None if raised else guess   # a raised wave starts at its floor, and is nobody's guess
+        got = _search_order(wave, min(lo_n, top), min(lo_n, top), g_n)
         if got is None or got[0] > tol:       # missed: again with every relocation run to its end
             wave.give_up = None
-            again = _search_order(wave, min(min_poles, top), min_poles, guess)
+            again = _search_order(wave, min(lo_n, top), min(lo_n, top), g_n)
             if again is not None and (got is None or again[0] < got[0]):
                 got = again
         if got is None or got[0] > tol:
@@ -894,7 +912,8 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
                            "acoustic cut-on) or need a larger tol or max_poles")
         err, a, coef, nref = got
         reflected += nref
-        guess = a.size
+        if not raised:
+            guess = a.size
         M = a.size
         res_m = coef[:M].reshape(M, R, c)
         off = M

@@ -1,0 +1,188 @@
+"""A raised pole count for the waves whose acoustic cut-on a blade mode can sit on (issue 22).
+
+Why.  The complex-pole fit (:mod:`cascade_sim.rfa.poles`) chooses each wave's order to a
+tolerance on the imaginary axis (1 % of max |Q_β|).  That bounds the state-space roots where
+the fit's continuation off the axis is fixed by the axis data: a root p = g + jk at a distance
+d from the nearest branch point with |g| ≤ CUT_ON_RATIO·d (the clear modes; the verify case
+``compressible_time_domain`` checks them against the g-method).  A mode whose root lies
+closer to a cut-on than that sits on the square-root branch point, and there the fit's
+continuation converges only with the order: fan14 at its design point (k_R 0.495, wave 9's
+cut-on at k 0.5066, the root at d 0.014 with |g| 0.0088) is off its fit-free reference by
+4.2e-4 in ζ with the 18 poles the tolerance asks for; refitted at a fixed order on the shipped
+table, M 18/20/22/24/26/28/30/32 give 4.2e-4/5.1e-4/2.2e-4/2.5e-4/2.7e-4/1.0e-4/3.5e-5/8.0e-5
+(not monotone: the pole cluster graded toward the branch point, not the axis error, sets it;
+the axis error saturates at 0.27-0.30 % from M 28, the table's own image-sum noise), and over
+five tables of the same fan (rows added at the cut-ons) every fit with M ≥ 30 met 2e-4 (17
+fits, ≤ 1.5e-4) while M 22-29 scattered 1.3e-4 ... 4.2e-4 (measured, docs/compressible.md).
+
+Rule (:func:`cutoff_floors`).  Each in-vacuo mode j of the blade at the rotor's flow has
+reduced frequency k_j = Ω_j k_R (Ω_j² the eigenvalues of K̂ q = Ω² M̂ q, the speed-stiffened
+blade).  To first order in 1/μ its aeroelastic root in every wave lies in the disc
+|p − jk_j| ≤ ρ_j of the p-plane,
+
+    ρ_j = k_j · δ_j,   δ_j = ½ max_{n, k ∈ W_j} |φ_jᵀ Q_n(k) φ_j| / (μ k² φ_jᵀ M̂ φ_j),
+
+(Ω²(M̂ + A/μ) q = K̂ q with A = Q/k², eq.16: the relative frequency shift and the damping
+ratio are both at most δ_j), W_j = k_j (1 ± :data:`WINDOW`) on the fit's grid.  A root in the
+disc sits on a cut-on k_c in the sense above (|g| > CUT_ON_RATIO·d for some root of the disc)
+only if |k_c − k_j| ≤ (1 + 1/CUT_ON_RATIO)·ρ_j: the band.  Every wave pair (n, N − n) with a
+cut-on of either wave in some mode's band is fitted with at least :data:`CUTOFF_POLES` poles
+(more if the tolerance asks); the others keep the tolerance's order, bit for bit.  On fan14
+(one torsion mode, k_j 0.495, δ 0.03, band ± 0.09) that is pairs 5/9 (k_c 0.5066) and 1/13
+(0.4148).
+
+The rule needs the cut-ons: an operator's ``branch_points`` (supersonic cut-offs, subsonic
+acoustic resonances, a strip blade's stations), or a table that states its cascade
+(``mach``, ``gap_chord``, ``stagger`` metadata, :meth:`cascade_sim.aero.table.AeroTable.cut_ons`).
+A source without them (incompressible, a table that does not say) is fitted as before.
+It protects the rotor's own flow (the design point the model states, where ``run``,
+scenarios and the FMU use it); at other velocities the modes move across other cut-ons
+and the fit is the tolerance's (the verify case's k_R 0.3, 0.7, 1.2 cut-off modes meet 2e-4
+with it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import eigh
+
+from .aero.source import AeroSource
+from .rotor import Rotor
+from .rotorfit import rotor_aero_data
+from .transforms import interblade_phases
+
+__all__ = ["CUT_ON_RATIO", "CUTOFF_POLES", "MIN_POINTS", "source_cut_ons", "mode_k", "first_order_roots", "cutoff_floors"]
+
+#: |g|/d beyond which a root has no reference from the axis and the axis tolerance does not
+#: bound it (the same number as :data:`cascade_sim.verification.compressible.CUT_ON_RATIO`)
+CUT_ON_RATIO = 0.2
+#: the fewest poles of a wave pair whose cut-on is in a mode's band (module docstring: the
+#: order from which every measured fit of fan14's design-point cut-off mode met 2e-4 in ζ)
+CUTOFF_POLES = 30
+#: the fewest grid points within the root's distance d of the cut-on for the raised order to
+#: follow the branch point (issue 22: a grid with fewer than a few points across a cut-on does
+#: not resolve it, and more poles there fit the points, not the branch point): the lowest-order
+#: branch expansion Q = A(z) + √z·B(z) with A, B cubic in z = p − jk_c (the verify case's
+#: fit-free reference, :func:`cascade_sim.verification.cutoff.branch_reference`, orders 3-7)
+#: has 8 coefficients per entry, which fewer points do not determine.  fan14's table has
+#: 8-9 points within d of the cut-on of its cut-off mode at each of k_R 0.3, 0.495, 0.7, 1.2
+#: (9 at the design point: d 0.011 from wave 9's); compressor24_m07's uniform operator grid
+#: (every 0.05) at most 4 within d of any of its five near-cut-on roots
+MIN_POINTS = 8
+
+def source_cut_ons(source: AeroSource, beta: NDArray, k_max: float) -> list[NDArray] | None:
+    """The acoustic cut-ons 0 < k ≤ k_max of every β of the source: an operator's
+    ``branch_points``, a table's ``cut_ons`` when it states its cascade; None without."""
+    for name in ("branch_points", "cut_ons"):
+        f = getattr(source, name, None)
+        if f is not None:
+            cuts = f(beta, k_max)
+            if cuts is not None:
+                return [np.asarray(c, float) for c in cuts]
+    return None
+
+
+def mode_k(rotor: Rotor) -> NDArray[np.float64]:
+    """k_j = Ω_j k_R of the blade's in-vacuo modes at the rotor's flow (K̂ q = Ω² M̂ q, the
+    speed-stiffened blade), ascending (d,)."""
+    lam = eigh(np.asarray(rotor.speed_stiffness(), float), np.asarray(rotor.section_mass(), float),
+               eigvals_only=True)
+    return np.sqrt(np.maximum(lam, 0.0)) * rotor.k_ref
+
+
+def first_order_roots(rotor: Rotor, source: AeroSource) -> tuple[NDArray, NDArray]:
+    """The in-vacuo k_j of the blade's modes and every wave's first-order aeroelastic root
+    p̂_{n,j} near each (module docstring): Ω²(M̂ + A_n(k_j)/μ) q = K̂ q at k = k_j, p̂ = jΩ k_R.
+
+    Returns
+    -------
+    (k_j, p) : ndarray (d,), ndarray (N, d) complex
+    """
+    Ms = np.asarray(rotor.section_mass(), float)
+    Ks = np.asarray(rotor.speed_stiffness(), float)
+    kj = mode_k(rotor)
+    d, N = kj.size, rotor.n_blades
+    p = np.full((N, d), np.nan, complex)
+    live = kj > 0
+    if not np.any(live):
+        return kj, p
+    q = rotor_aero_data(rotor, source, kj[live])[..., rotor.dof_indices, :d]     # (n, N, d, d): k²ℓ
+    for i, j in enumerate(np.flatnonzero(live)):
+        A = q[i] / kj[j] ** 2                                                     # (N, d, d)
+        om2 = np.linalg.eigvals(np.linalg.solve(Ms[None] + A / rotor.mass_ratio, Ks[None]))   # (N, d)
+        om = np.sqrt(om2.astype(complex))
+        om = np.where(om.real < 0, -om, om)
+        pick = np.argmin(np.abs(om.real * rotor.k_ref - kj[j]), axis=1)            # the branch of mode j
+        p[:, j] = 1j * om[np.arange(N), pick] * rotor.k_ref
+    return kj, p
+
+
+def cutoff_floors(rotor: Rotor, source: AeroSource, n_waves: int, k_grid: ArrayLike | None = None,
+                  poles: int = CUTOFF_POLES, min_poles: int = 1) -> tuple[NDArray, dict]:
+    """The fewest poles of every wave: ``poles`` for a pair (n, N − n) either of whose waves
+    has a first-order root p̂ near one of its own cut-ons, |Re p̂| > CUT_ON_RATIO·|Im p̂ − k_c|
+    (module docstring), ``min_poles`` for the others.
+
+    Parameters
+    ----------
+    rotor : Rotor
+        The rotor at its flow.
+    source : AeroSource
+        Its aerodynamics; the cut-ons from :func:`source_cut_ons` (none: no wave is raised).
+    n_waves : int
+        N, the waves of the fit.
+    k_grid : array_like, optional
+        The fit's k points: a pair is raised only where they resolve the cut-on, at least
+        :data:`MIN_POINTS` of them within d of k_c (d = |Im p̂ − k_c|); an unresolved one is
+        listed in ``info["unresolved"]`` and keeps the tolerance's order.  None: every one
+        counts as resolved.
+    poles : int
+        The raised floor (``poles`` ≤ ``min_poles``: the rule is off).
+    min_poles : int
+        Everyone else's.
+
+    Returns
+    -------
+    (floors, info) : ndarray (N,) of int, dict
+        info (JSON-ready): ``poles``, ``k_modes`` (k_j), and per wave raised for its own roots
+        ``raised`` (n), ``root`` ([Re p̂, Im p̂]), ``cut_on`` (k_c) and ``ratio`` (|g|/d);
+        ``unresolved``: the same for the waves near a cut-on the grid does not resolve
+        (``points``: the grid's points within d of k_c).
+    """
+    N = int(n_waves)
+    floors = np.full(N, int(min_poles))
+    info: dict = {"poles": int(poles), "k_modes": [], "raised": [], "root": [], "cut_on": [], "ratio": [],
+                  "unresolved": []}
+    kg = None if k_grid is None else np.asarray(k_grid, float)
+    if poles <= min_poles or N != rotor.n_blades:
+        return floors, info
+    kj = mode_k(rotor)
+    info["k_modes"] = kj.tolist()
+    cuts = source_cut_ons(source, interblade_phases(N), 2.0 * float(kj.max(initial=0.0)) + 1.0)
+    if cuts is None or not np.any(kj > 0):
+        return floors, info
+    kj, p = first_order_roots(rotor, source)
+    for n in range(N):
+        c = np.asarray(cuts[n], float)
+        if c.size == 0:
+            continue
+        for j in range(kj.size):
+            if not np.isfinite(p[n, j]):
+                continue
+            d = np.abs(p[n, j].imag - c)
+            i = int(np.argmin(d))
+            ratio = abs(p[n, j].real) / max(float(d[i]), 1e-300)
+            if ratio > CUT_ON_RATIO:
+                pts = None if kg is None else int(np.sum(np.abs(kg - c[i]) <= d[i]))
+                if pts is not None and pts < MIN_POINTS:
+                    info["unresolved"].append({"wave": n, "root": [float(p[n, j].real), float(p[n, j].imag)],
+                                               "cut_on": float(c[i]), "ratio": float(ratio), "points": pts})
+                    continue
+                for m in (n, (-n) % N):
+                    floors[m] = max(floors[m], int(poles))
+                info["raised"].append(n)
+                info["root"].append([float(p[n, j].real), float(p[n, j].imag)])
+                info["cut_on"].append(float(c[i]))
+                info["ratio"].append(float(ratio))
+    return floors, info
