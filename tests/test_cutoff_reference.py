@@ -287,3 +287,31 @@ def test_fan14_cutoff_mode_references_of_the_verify_case(fan14):
     assert np.ptp(z(o["s_branch"])) <= 1.5e-4
     assert o["s_ss"] == ev[np.argmin(np.abs(ev - o["s_median"]))]
     assert abs(z(o["s_ss"]) - z(o["s_rhp"])) <= 2e-4 and abs(o["s_ss"].imag / o["s_rhp"].imag - 1) <= 1e-3
+
+
+def test_fan14_design_point_cutoff_mode_against_the_verify_reference(fan14):
+    """verify's compressible_time_domain row for k_R 0.495 (the model's design point), wave 9
+    at its cut-off k_c 0.5066 (|g|/d 0.85): the state space's root against the median of the 9
+    branch-point roots of the OPERATOR (cutoff_mode_references, as the verify case), within
+    issue 22's 2e-4 in ζ and 1e-3 in f of the median AND of every one of the 9 (their spread,
+    ζ 0.01758-0.01781, is the reference's resolution; measured 3.5e-5 from the median, ≤ 1.5e-4
+    from each, |Δf|/f 1.0e-4).  That holds because the fit raises wave pair 5/9 to 30 poles
+    (cascade_sim.cutoff_order: the blade's torsion root sits on wave 9's cut-on): with the rule
+    off the same fit (18 poles on the pair, the 1 % tolerance's order) misses it, 4.2e-4
+    (4.2-5.4e-4 over the 9; measured), the check failing as it should."""
+    rotor, src, fit, op, cuts = fan14
+    assert 9 in fit.motion.info["cutoff"]["raised"] and fit.motion.poles_per_wave[9] >= 30
+    r, s_g2, _, _ = _mode(rotor, src, 0.495, 9)
+    ev = np.linalg.eigvals(np.asarray(ss.rotor_statespace(r, fit).A)) / r.omega_ref
+    o = co.cutoff_mode_references(rotor, op, src, fit, 0.495, 9, cuts[9][0], s_g2, eigs=ev)
+    z = co.zeta
+    assert o["s_branch"].size == 9 and o["s_rhp"] is None            # a stable root: the branch roots
+    assert abs(z(o["s_ss"]) - z(o["s_median"])) <= 2e-4
+    assert np.max(np.abs(z(o["s_ss"]) - z(o["s_branch"]))) <= 2e-4
+    assert abs(o["s_ss"].imag / o["s_median"].imag - 1) <= 1e-3
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        off = ss.fit_rotor_aero(rotor, src, cutoff_poles=1, cache=False)
+    ev = np.linalg.eigvals(np.asarray(ss.rotor_statespace(r, off).A)) / r.omega_ref
+    s_off = ev[np.argmin(np.abs(ev - o["s_median"]))]
+    assert abs(z(s_off) - z(o["s_median"])) > 2e-4

@@ -331,6 +331,9 @@ def _m_axis_text(m, h, r): m[2] = "# elastic_axis = quarter"
 def _m_unknown_meta(m, h, r): m.append("# reynolds = 1e6")
 def _m_mach_text(m, h, r): m.append("# mach = transonic")
 def _m_mach_negative(m, h, r): m.append("# mach = -0.5")
+def _m_gap_alone(m, h, r): m.append("# gap_chord = 0.7")
+def _m_gap_negative(m, h, r): m += ["# gap_chord = -0.7", "# stagger = 55"]
+def _m_stagger_90(m, h, r): m += ["# gap_chord = 0.7", "# stagger = 90"]
 def _m_bad_gust(m, h, r): m[3] = "# gust_reference = trailing_edge"
 def _m_bad_conv(m, h, r): m[4] = "# convention = cl"
 def _m_bad_version(m, h, r): m[1] = "# version = 2"
@@ -366,6 +369,9 @@ BAD_CSV = [
     ("unknown metadata", _m_unknown_meta, ["[reynolds]", "unknown metadata key"]),
     ("mach text", _m_mach_text, ["[mach]", "'transonic'", "not a number", "Mach number"]),
     ("mach < 0", _m_mach_negative, ["[mach]", "'-0.5'", ">= 0"]),
+    ("gap_chord without stagger", _m_gap_alone, ["[stagger]", "missing", "give both or neither"]),
+    ("gap_chord < 0", _m_gap_negative, ["[gap_chord]", "'-0.7'", "> 0"]),
+    ("stagger 90", _m_stagger_90, ["[stagger]", "'90'", "|stagger| < 90"]),
     ("free comment", _m_free_comment, ["line 6", "not a '# key = value'"]),
     ("bad gust_reference", _m_bad_gust, ["[gust_reference]", "'trailing_edge'",
                                          "('midchord', 'leading_edge')"]),
@@ -502,6 +508,45 @@ def test_mach_metadata_round_trips_and_says_compressible(tmp_path, suffix):
     assert back.mach == 1.317 and is_compressible(back)
     assert back.at_elastic_axis(0.1).mach == 1.317
     assert_same_table(back, t)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".json"])
+def test_cascade_metadata_round_trips_and_gives_the_cut_ons(tmp_path, suffix):
+    # The optional `gap_chord` and `stagger` metadata (with `mach`, the cascade the table is
+    # for): written only when stated, read back exactly, kept by the derived tables, and
+    # AeroTable.cut_ons from them.  Reference for the cut-ons: the identity that defines them,
+    # the supersonic cut-off discriminant vanishing at k_c (cutoff_discriminant, the upstream
+    # mode's axial-wavenumber quadratic), to rounding; and the subsonic operator's own
+    # branch_points for a subsonic table (the same closed form, through the operator).
+    from cascade_sim.aero.subsonic import SubsonicCascade
+    from cascade_sim.aero.supersonic import cutoff_discriminant
+
+    t = random_table()
+    assert t.gap_chord is None and t.cut_ons([0.0], 2.0) is None
+    t.to_csv(tmp_path / "plain.csv")
+    assert "gap_chord" not in (tmp_path / "plain.csv").read_text()
+    sc, xi, mach = 1 / 1.404, 55.0, 1.317
+    m = AeroTable(t.beta_deg, t.k, t.data, elastic_axis=t.elastic_axis, gust_reference=t.gust_reference,
+                  convention=t.convention, description=t.description, degrees=True, mach=mach,
+                  gap_chord=sc, stagger=xi)
+    path = tmp_path / f"m{suffix}"
+    getattr(m, f"to_{suffix[1:]}")(path)
+    back = read_table(path)
+    assert (back.gap_chord, back.stagger) == (sc, xi)
+    assert (back.at_elastic_axis(0.1).gap_chord, back.at_elastic_axis(0.1).stagger) == (sc, xi)
+    assert_same_table(back, t)
+    beta = 2 * np.pi * np.arange(14) / 14
+    cuts = back.cut_ons(beta, 1.5)
+    assert len(cuts) == 14 and sum(c.size for c in cuts) >= 14
+    for b, c in zip(beta, cuts):
+        for kc in c:
+            d = [float(np.min(np.abs(cutoff_discriminant(b, kc * (1 + e), sc, xi, mach)))) for e in (0.0, 1e-3)]
+            assert d[0] <= 1e-9 and d[1] >= 1e-5      # one mode's discriminant vanishes at k_c, not 1e-3 away
+    sub = SubsonicCascade(gap_chord=1.0, stagger_deg=30.0, mach=0.5, elastic_axis=-0.2)
+    st = AeroTable.from_source(sub, [0.0, np.pi], [0.1, 0.2, 0.4, 0.8])
+    assert (st.gap_chord, st.stagger) == (1.0, 30.0)
+    for a_, b_ in zip(st.cut_ons([0.0, np.pi], 3.0), sub.branch_points([0.0, np.pi], 3.0)):
+        np.testing.assert_array_equal(a_, b_)
 
 
 def test_from_source_carries_a_compressible_operators_mach():

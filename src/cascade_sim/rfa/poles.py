@@ -875,6 +875,7 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     mid, h = 0.5 * (k[1:] + k[:-1]), np.diff(k)
     spacing = lambda x: np.interp(x, mid, h)
     floors = _wave_floors(min_poles, N, what)
+    base_floor = int(floors.min())
     for n in range(N // 2 + 1):
         p, H, s, w, self_conj, chk = _wave_problem(k, data, n, weights, check, scale_a)
         a0 = None if A0a is None else A0a[n].ravel()
@@ -882,17 +883,28 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
             a0 = a0.real.astype(complex)
         n_unk = (1 if a0 is None else 0) + npoly
         lo_n = int(max(floors[n], floors[(-n) % N]))     # the pair's floor (both waves' fit)
-        raised = lo_n > int(floors.min())
-        # a raised wave's floor may exceed the cap: its cap is its floor
-        top = min(max(max_poles, lo_n), max(1, (n_pts - n_unk) // 2 - 1))
-        wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
-        g_n = None if raised else guess   # a raised wave starts at its floor, and is nobody's guess
-        got = _search_order(wave, min(lo_n, top), min(lo_n, top), g_n)
-        if got is None or got[0] > tol:       # missed: again with every relocation run to its end
-            wave.give_up = None
-            again = _search_order(wave, min(lo_n, top), min(lo_n, top), g_n)
-            if again is not None and (got is None or again[0] < got[0]):
-                got = again
+        raised = lo_n > base_floor
+        cap = max(1, (n_pts - n_unk) // 2 - 1)
+
+        def search(lo, top, g):
+            wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
+            got = _search_order(wave, min(lo, top), min(lo, top), g)
+            if got is None or got[0] > tol:       # missed: again with every relocation run to its end
+                wave.give_up = None
+                again = _search_order(wave, min(lo, top), min(lo, top), g)
+                if again is not None and (got is None or again[0] < got[0]):
+                    got = again
+            return got, top
+
+        if raised:
+            # the tolerance's order first, exactly as without the floor (the next wave's search
+            # starts from it: the other waves' fits stay bit for bit), then the floor's (its cap
+            # is at least the floor), from no guess
+            base, _ = search(base_floor, min(max_poles, cap), guess)
+            next_guess = None if base is None else base[1].size
+            got, top = search(lo_n, min(max(max_poles, lo_n), cap), None)
+        else:
+            got, top = search(lo_n, min(max_poles, cap), guess)
         if got is None or got[0] > tol:
             err = math.inf if got is None else got[0]
             beta = 360.0 * n / N
@@ -912,8 +924,7 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
                            "acoustic cut-on) or need a larger tol or max_poles")
         err, a, coef, nref = got
         reflected += nref
-        if not raised:
-            guess = a.size
+        guess = next_guess if raised else a.size
         M = a.size
         res_m = coef[:M].reshape(M, R, c)
         off = M
