@@ -299,7 +299,8 @@ def test_fan14_statespace_against_g_method(fan14):
     checked against Theodorsen's exact roots in tests/test_gmethod.py).  p-k neglects the
     aerodynamic term in the decay rate g = Re p, and that is most of last session's gap:
     ss against p-k 1.1e-2 / 1.5e-3 / 4.0e-3 in ζ at k_R 0.3 / 0.7 / 0.5 (all 14 modes; measured
-    on the 630-state fit), against the g-method on the modes below 1.1e-4 / 4.3e-5 / 6.6e-5.
+    on the 630-state fit), against the g-method on the modes below 1.1e-4 / 4.3e-5 / 6.6e-5
+    (8.8e-5 / 4.3e-5 / 6.7e-5 on the 756-state fit of the cut-off floor).
 
     The series about jk converges only within the distance d to the wave's nearest acoustic
     cut-off (a square-root branch point on the axis, cut_on_k in closed form from the cascade

@@ -182,7 +182,8 @@ def compressible_available() -> str | None:
       "|Δf|/f ≤ 1e-3 for every mode: against the g-method for the modes whose decay rate "
       "|g| = |Re p| is at most 0.2 × their distance to the wave's nearest cut-off (the g-method's "
       "series converges only within that distance), against the operator's fit-free root for the "
-      "mode nearer (issue 22 is open: k_R 0.495's wave 9 misses in ζ, docs/compressible.md)",
+      "mode nearer (k_R 0.495's wave 9 meets it since the fit's cut-off floor, docs/compressible.md; "
+      "4.2e-4 before)",
       quick=False)  # fitting fan14 ~10 s, the operator's samples ~20 s: full report only
 def compressible_time_domain(ctx) -> Outcome:
     why = compressible_available()
