@@ -17,19 +17,21 @@ fits, ≤ 1.5e-4) while M 22-29 scattered 1.3e-4 ... 4.2e-4 (measured, docs/comp
 
 Rule (:func:`cutoff_floors`).  Each in-vacuo mode j of the blade at the rotor's flow has
 reduced frequency k_j = Ω_j k_R (Ω_j² the eigenvalues of K̂ q = Ω² M̂ q, the speed-stiffened
-blade).  To first order in 1/μ its aeroelastic root in every wave lies in the disc
-|p − jk_j| ≤ ρ_j of the p-plane,
-
-    ρ_j = k_j · δ_j,   δ_j = ½ max_{n, k ∈ W_j} |φ_jᵀ Q_n(k) φ_j| / (μ k² φ_jᵀ M̂ φ_j),
-
-(Ω²(M̂ + A/μ) q = K̂ q with A = Q/k², eq.16: the relative frequency shift and the damping
-ratio are both at most δ_j), W_j = k_j (1 ± :data:`WINDOW`) on the fit's grid.  A root in the
-disc sits on a cut-on k_c in the sense above (|g| > CUT_ON_RATIO·d for some root of the disc)
-only if |k_c − k_j| ≤ (1 + 1/CUT_ON_RATIO)·ρ_j: the band.  Every wave pair (n, N − n) with a
-cut-on of either wave in some mode's band is fitted with at least :data:`CUTOFF_POLES` poles
-(more if the tolerance asks); the others keep the tolerance's order, bit for bit.  On fan14
-(one torsion mode, k_j 0.495, δ 0.03, band ± 0.09) that is pairs 5/9 (k_c 0.5066) and 1/13
-(0.4148).
+blade, :func:`mode_k`).  Its aeroelastic root in wave n is, to first order in 1/μ, the root of
+Ω²(M̂ + A_n(k_j)/μ) q = K̂ q (eq.16 at k = k_j, A = Q/k²; :func:`first_order_roots`), p̂ = jΩ k_R
+(measured against the g-method's roots on fan14: ≤ 2.1e-3 in p off the cut-off waves).  The
+wave is on a cut-on k_c of its own when |Re p̂| > CUT_ON_RATIO·|Im p̂ − k_c| — the verify
+case's criterion for a root without a reference from the axis, on the first-order root — and
+the cut-on is resolved by the fit's grid: at least :data:`MIN_POINTS` points within
+d = |Im p̂ − k_c| of k_c (fewer: listed as unresolved, not raised: more poles on points that
+do not hold the branch point fit the points).  Such a wave's pair (n, N − n) is fitted with at
+least :data:`CUTOFF_POLES` poles (more if the tolerance asks; its tolerance order is searched
+first, so every other wave's fit is bit for bit the one without the rule,
+:func:`cascade_sim.rfa.poles.fit_waves`).  On fan14 at its design point that is pair 5/9 (the
+torsion root p̂ −0.0078 + 0.4955j, wave 9's cut-on 0.5066, ratio 0.70, 9 table points within
+d); at k_R 0.3, 0.7, 1.2 the rule would pick waves 11, 7, 2, the verify case's cut-off modes.
+compressor24_m07 has five waves with roots on cut-ons, none resolved by its uniform grid
+(every 0.05): it is fitted as before.
 
 The rule needs the cut-ons: an operator's ``branch_points`` (supersonic cut-offs, subsonic
 acoustic resonances, a strip blade's stations), or a table that states its cascade
