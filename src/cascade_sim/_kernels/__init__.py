@@ -25,7 +25,7 @@ from pathlib import Path
 from ..io_utils import atomic_path
 
 _SOURCES = ("march_kernels.c", "rub_kernels.c")
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra")
+CFLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-Wall", "-Wextra")
 _state: dict = {"lib": None, "tried": False, "reason": "not built yet", "disabled": False}
 
 
@@ -69,6 +69,9 @@ def _declare(lib: ctypes.CDLL) -> None:
     I = ctypes.c_int
     lib.cs_scan.restype = None
     lib.cs_scan.argtypes = [I, I, P, P, P, I, P, P, I, P, P]
+    if hasattr(lib, "cs_scan_modal"):
+        lib.cs_scan_modal.restype = None
+        lib.cs_scan_modal.argtypes = [I, I, P, I, P, P, I, P, P, P]
     if hasattr(lib, "cs_rub_run"):
         lib.cs_rub_run.restype = ctypes.c_int
         lib.cs_rub_run.argtypes = [P] * 25

@@ -61,3 +61,56 @@ void cs_scan(int n, int nblk, const int *off, const double *phi, const int *poff
     if (nt > 0)
         for (int i = 0; i < n; ++i) r[i] = R[(size_t)(nt - 1) * (size_t)n + i];
 }
+
+/*
+ * cs_scan_modal: the same recurrence for a modal form in split layout, the layout that lets
+ * the compiler vectorise the step over the modes: coordinates [p_0..p_{n2-1}, q_0..q_{n2-1},
+ * s_0..s_{n1-1}] (the two coordinates of each 2x2 block n2 apart, then the 1x1 blocks), Phi
+ * as five arrays one after the other, P00 P01 P10 P11 (n2 each) and P (n1), so that
+ *
+ *     p' = P00 p + P01 q + w_p,   q' = P10 p + P11 q + w_q,   s' = P s + w_s,
+ *
+ * the same operations in the same order as cs_scan's 2x2 and 1x1 blocks (no FMA contraction:
+ * -std=c99 keeps -ffp-contract=off), hence the same numbers.  G, when given, is stored column
+ * by column (m x n, Gc[c n + j]), w = sum_c Gc[c] v_c accumulated from 0 in c order as in
+ * cs_scan; without G, V holds w itself.  work: n doubles of scratch.
+ */
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__) && !defined(__clang__)
+#define CS_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define CS_CLONES
+#endif
+
+CS_CLONES
+void cs_scan_modal(int n2, int n1, const double *restrict phi, int m, const double *restrict Gc,
+                   const double *restrict V, int nt, double *restrict r, double *restrict R,
+                   double *restrict work)
+{
+    const int n = 2 * n2 + n1;
+    const double *P00 = phi, *P01 = phi + n2, *P10 = phi + 2 * n2, *P11 = phi + 3 * n2;
+    const double *Ps = phi + 4 * n2;
+    for (int k = 0; k < nt; ++k) {
+        const double *restrict v = V + (size_t)k * (size_t)(Gc ? m : n);
+        const double *restrict x = k ? R + (size_t)(k - 1) * (size_t)n : r;
+        double *restrict out = R + (size_t)k * (size_t)n;
+        const double *restrict w = v;
+        if (Gc) {
+            for (int j = 0; j < n; ++j) work[j] = 0.0;
+            for (int c = 0; c < m; ++c) {
+                const double vc = v[c];
+                const double *restrict g = Gc + (size_t)c * (size_t)n;
+                for (int j = 0; j < n; ++j) work[j] += g[j] * vc;
+            }
+            w = work;
+        }
+        for (int i = 0; i < n2; ++i) {
+            const double a = x[i], c = x[n2 + i];
+            out[i] = P00[i] * a + P01[i] * c + w[i];
+            out[n2 + i] = P10[i] * a + P11[i] * c + w[n2 + i];
+        }
+        const int o = 2 * n2;
+        for (int i = 0; i < n1; ++i) out[o + i] = Ps[i] * x[o + i] + w[o + i];
+    }
+    if (nt > 0)
+        for (int i = 0; i < n; ++i) r[i] = R[(size_t)(nt - 1) * (size_t)n + i];
+}

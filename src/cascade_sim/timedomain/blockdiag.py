@@ -107,12 +107,19 @@ def modal_form(A: NDArray) -> BlockForm:
     takes the Schur form, the reason recorded.
     """
     n = A.shape[0]
-    a, V = linalg.eig(A)
-    reason = _repair_clusters(A, a, V)
-    lu = linalg.lu_factor(V, check_finite=False)
-    anorm = np.max(np.sum(np.abs(V), axis=0)) if n else 0.0
-    rc, info = lapack.zgecon(lu[0], anorm, norm="1")
-    cond = 1.0 / rc if (info == 0 and rc > 0) else np.inf
+    a, vr = _eig_real(A)
+    # LAPACK's real packing: a pair's columns j, j+1 hold Re v, Im v (v for the +Im eigenvalue,
+    # first); the complex vectors are formed only to repair a cluster of repeated eigenvalues
+    reason = ""
+    if _has_cluster(a, A):
+        V = _complex_vectors(a, vr)
+        reason = _repair_clusters(A, a, V)
+        re_v, im_v = V.real, V.imag
+    else:
+        re_v = vr
+        im_v = np.zeros_like(vr)
+        pair = np.flatnonzero(a.imag > 0)
+        im_v[:, pair] = vr[:, pair + 1]
     # one of each conjugate pair: LAPACK returns pairs adjacent, +Im first
     cplx = a.imag != 0
     keep = np.flatnonzero(~cplx | (a.imag > 0))
@@ -121,26 +128,54 @@ def modal_form(A: NDArray) -> BlockForm:
     if off[-1] != n:  # an unpaired complex eigenvalue (cannot happen for a real A)
         return BlockForm("modal", off, [], np.zeros((n, n)), np.inf)
     W = np.empty((n, n))
-    Vk = V[:, keep]
-    W[:, off[:-1]] = np.where(sizes == 2, 2.0, 1.0) * Vk.real
     two = sizes == 2
-    W[:, off[:-1][two] + 1] = -2.0 * Vk.imag[:, two]
+    W[:, off[:-1]] = np.where(two, 2.0, 1.0) * re_v[:, keep]
+    W[:, off[:-1][two] + 1] = -2.0 * im_v[:, keep[two]]
     lam = a[keep]
-    blocks = [np.array([[lm.real]]) if s == 1 else np.array([[lm.real, -lm.imag], [lm.imag, lm.real]])
-              for lm, s in zip(lam, sizes)]
-    rows_re = off[:-1]
-    rows_im = off[:-1][two] + 1
+    blocks = _modal_blocks(lam, sizes)
+    # x = V z with z = (p + jq, p - jq) per pair is x = W r, r = (p, q): the coordinates are a
+    # real solve with W (one real LU), and cond₁(W) is within a factor 2 of cond₁(V)
+    # (W = V·S, S = [[1, j], [1, -j]] per pair: ‖S‖₁ = 2, ‖S⁻¹‖₁ = 1)
+    lu = linalg.lu_factor(W, check_finite=False)
+    rc, info = lapack.dgecon(lu[0], np.max(np.sum(np.abs(W), axis=0)) if n else 0.0, norm="1")
+    cond = 1.0 / rc if (info == 0 and rc > 0 and np.all(np.isfinite(lu[0]))) else np.inf
 
     def solve(M):
-        Z = linalg.lu_solve(lu, M.astype(complex), check_finite=False)[keep]  # rows of V⁻¹M
-        out = np.empty((n,) + M.shape[1:])
-        out[rows_re] = Z.real
-        out[rows_im] = Z.imag[two]
-        return out
+        return linalg.lu_solve(lu, M, check_finite=False)
 
     if not cond < np.inf and not reason:
         reason = "the eigenvector basis is singular"
     return BlockForm("modal", off, blocks, W, float(cond), lam, solve, reason)
+
+
+def _eig_real(A: NDArray) -> tuple[NDArray, NDArray]:
+    """Eigenvalues (complex) and LAPACK's real-packed right eigenvectors of a real A (``dgeev``
+    with its optimal workspace, as ``scipy.linalg.eig`` calls it, without forming the complex
+    vectors)."""
+    n = A.shape[0]
+    lwork = int(lapack.dgeev_lwork(n, compute_vl=0, compute_vr=1)[0])
+    wr, wi, _, vr, info = lapack.dgeev(A, compute_vl=0, compute_vr=1, lwork=max(lwork, 4 * n, 1))
+    if info != 0:
+        return np.full(n, np.nan + 0j), np.full((n, n), np.nan)
+    return wr + 1j * wi, vr
+
+
+def _complex_vectors(a: NDArray, vr: NDArray) -> NDArray:
+    """The complex eigenvectors from LAPACK's real packing (v = vr_j + i·vr_{j+1}, v̄ next)."""
+    V = vr.astype(complex)
+    pair = np.flatnonzero(a.imag > 0)
+    V[:, pair] = vr[:, pair] + 1j * vr[:, pair + 1]
+    V[:, pair + 1] = np.conj(V[:, pair])
+    return V
+
+
+def _has_cluster(a: NDArray, A: NDArray) -> bool:
+    """True if :func:`_repair_clusters` has a cluster of two or more eigenvalues to look at."""
+    if a.size < 2:
+        return False
+    normA = float(np.linalg.norm(A))
+    eps = np.finfo(float).eps
+    return any(len(c) > 1 for c in _clusters(a, lambda mu: CLUSTER_RTOL * abs(mu) + 1e3 * eps * normA))
 
 
 def _clusters(a: NDArray, tol_of) -> list:
@@ -148,6 +183,19 @@ def _clusters(a: NDArray, tol_of) -> list:
     the spectrum sorted by real part: only neighbours within tol in real part are compared)."""
     order = np.argsort(a.real, kind="stable")
     re = a.real[order]
+    # the usual case first, vectorised: no eigenvalue within tol of the one before it in the
+    # sweep (only neighbours within tol in real part are candidates): every group is single
+    t_all = np.asarray(tol_of(a[order]), dtype=float) * np.ones(a.size)
+    hi_all = np.searchsorted(re, re + t_all, side="right")
+    width = hi_all - np.arange(a.size)
+    if a.size and width.max() <= 16:
+        pos = np.arange(a.size)
+        near = np.zeros(a.size, dtype=bool)
+        for d in range(1, int(width.max())):
+            q = np.minimum(pos + d, a.size - 1)
+            near |= (d < width) & (np.abs(a[order[q]] - a[order]) <= t_all)
+        if not near.any():
+            return [[int(i)] for i in order]
     done = np.zeros(a.size, dtype=bool)
     out = []
     for p, i in enumerate(order):
@@ -436,9 +484,7 @@ def rotate_groups(form: BlockForm, Bt: NDArray) -> tuple[BlockForm, NDArray]:
                 Bt[s0], Bt[s0 + 1] = Zn.real, Zn.imag
                 W[:, s0], W[:, s0 + 1] = 2 * Vn.real, -2 * Vn.imag
                 lam[g] = mu
-    blocks = [np.array([[lm.real]]) if sz == 1 else np.array([[lm.real, -lm.imag], [lm.imag, lm.real]])
-              for lm, sz in zip(lam, sizes)]
-    return BlockForm("modal", form.off, blocks, W, form.condition, lam, None, form.reason), Bt
+    return BlockForm("modal", form.off, _modal_blocks(lam, sizes), W, form.condition, lam, None, form.reason), Bt
 
 
 def sub_form(form: BlockForm, blocks: NDArray) -> BlockForm:
@@ -477,6 +523,80 @@ def step_factors(form: BlockForm, dt: float) -> tuple[list, list, list]:
         for q, j in enumerate(idx):
             Phi[j], F0[j], F1[j] = E[q, :b, :b], E[q, :b, b:2 * b], E[q, :b, 2 * b:]
     return Phi, F0, F1
+
+
+def _modal_blocks(lam: NDArray, sizes: NDArray) -> list:
+    """The 1×1 blocks [λ] and 2×2 blocks [[σ, -ω], [ω, σ]] of a modal form (views of one array)."""
+    return _real_blocks(lam, sizes)
+
+
+def _real_blocks(f: NDArray, sizes: NDArray) -> list:
+    """Per block, [f] (1×1, real part) or [[Re f, -Im f], [Im f, Re f]] (2×2), as views of one
+    (p, 2, 2) array."""
+    f = np.asarray(f, dtype=complex)
+    M = np.empty((f.size, 2, 2))
+    M[:, 0, 0] = M[:, 1, 1] = f.real
+    M[:, 0, 1], M[:, 1, 0] = -f.imag, f.imag
+    return [M[j, :1, :1] if sz == 1 else M[j] for j, sz in enumerate(sizes)]
+
+
+def block_columns(off: NDArray, blocks: NDArray) -> NDArray[np.intp]:
+    """The coordinates (columns of W) of the listed blocks, in order."""
+    if blocks.size == 0:
+        return np.zeros(0, dtype=np.intp)
+    sizes = off[blocks + 1] - off[blocks]
+    start = np.repeat(off[blocks], sizes)
+    within = np.arange(start.size) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    return (start + within).astype(np.intp)
+
+
+def step_inputs(form: BlockForm, dt: float, Bt: NDArray, zoh: NDArray) -> tuple:
+    """The scan's data for the step Δ: Φ packed for the kernel (:func:`pack_blocks`), the input
+    factors G₀ = diag(F0_j) W⁻¹B and G₁ = diag(F1_j) W⁻¹B (:func:`step_factors`; G₁'s columns
+    of the inputs held by ZOH are 0), and Φ's blocks.
+
+    Parameters
+    ----------
+    form : BlockForm
+    dt : float
+    Bt : ndarray (n, m)
+        W⁻¹B in the form's coordinates.
+    zoh : ndarray of bool (m,)
+
+    Returns
+    -------
+    phi, poff, G0, G1, Phi
+        As :func:`pack_blocks`, the two (n, m) factors and the list of Φ_j.  For a modal form
+        the closed forms are applied to all blocks at once (the same numbers as the per-block
+        products: the 2×2 products [[a, -b], [b, a]]·[x; y] are a·x - b·y and b·x + a·y).
+    """
+    if form.kind != "modal":
+        Phi, F0, F1 = step_factors(form, dt)
+        G0, G1 = block_apply(form.off, F0, Bt), block_apply(form.off, F1, Bt)
+        G1[:, zoh] = 0.0
+        return (*pack_blocks(form.off, Phi), G0, G1, Phi)
+    sizes = form.sizes
+    e, g0, g1 = phi_factors(form.lam, dt)
+    two = sizes == 2
+    s0 = form.off[:-1]
+    G = []
+    for f in (g0, g1):
+        out = np.empty_like(Bt)
+        fr, fi = f.real[:, None], f.imag[:, None]
+        x = Bt[s0]
+        out[s0[~two]] = fr[~two] * x[~two]
+        x2, y2 = x[two], Bt[s0[two] + 1]
+        out[s0[two]] = fr[two] * x2 - fi[two] * y2
+        out[s0[two] + 1] = fi[two] * x2 + fr[two] * y2
+        G.append(out)
+    G[1][:, zoh] = 0.0
+    Phi = _real_blocks(e, sizes)
+    poff = np.concatenate([[0], np.cumsum(sizes * sizes)])[:-1].astype(np.int32)
+    flat = np.empty(int(np.sum(sizes * sizes)))
+    flat[poff[~two]] = e.real[~two]
+    p2 = poff[two]
+    flat[p2], flat[p2 + 1], flat[p2 + 2], flat[p2 + 3] = e.real[two], -e.imag[two], e.imag[two], e.real[two]
+    return flat, poff, G[0], G[1], Phi
 
 
 def block_apply(off: NDArray, mats: list, M: NDArray) -> NDArray:

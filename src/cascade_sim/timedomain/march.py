@@ -43,7 +43,7 @@ from ..discrete import HOLDS, discretize, holds, phi_factors  # discretize: also
 from ..errors import MarchError
 from ..io_utils import atomic_path, write_atomic
 from . import blockdiag as bd
-from .observability import lag_groups, observed_basis, project
+from .observability import lag_groups, observed_blocks, project_blocks, times_basis
 
 
 
@@ -149,20 +149,37 @@ def _check_grid(T: ArrayLike) -> tuple[NDArray, float]:
     return T, float(dt)
 
 
-def structural_keep(A: NDArray, sources: NDArray, observed: NDArray | None) -> NDArray:
+#: systems up to this many states keep their sparsity graph dense (float32: exact counts below
+#: 2²⁴; a 648-state rotor's graph, 1.7 MB, is built ~10× faster than a CSR matrix), larger sparse
+DENSE_GRAPH_MAX = 2048
+
+
+def sparsity_graph(A: NDArray) -> tuple:
+    """The graph of :func:`structural_keep` (j → i when A_ij ≠ 0) and its transpose, each a
+    matrix G with (G @ f) > 0 exactly where a state with f > 0 reaches (dense float32 up to
+    :data:`DENSE_GRAPH_MAX` states, else CSR)."""
+    if A.shape[0] <= DENSE_GRAPH_MAX:
+        G = (A != 0).astype(np.float32)
+        return G, G.T
+    from scipy import sparse
+
+    G = sparse.csr_matrix((A != 0).astype(np.float32))
+    return G, G.T.tocsr()
+
+
+def structural_keep(A: NDArray, sources: NDArray, observed: NDArray | None, graph: tuple | None = None) -> NDArray:
     """States that matter exactly: reachable from ``sources`` (boolean, states driven by an
     active input or a nonzero initial value) through the sparsity graph of A (j → i when
     A_ij ≠ 0), and, if ``observed`` is given, from which an observed state is reachable.
 
     States outside stay identically zero (unreachable) or never reach an output
-    (unobservable): dropping them is exact, not a truncation.
+    (unobservable): dropping them is exact, not a truncation.  ``graph``: A's
+    :func:`sparsity_graph`, if already built.
     """
-    from scipy import sparse
-
-    G = sparse.csr_matrix(A != 0)
+    G, GT = sparsity_graph(A) if graph is None else graph
     keep = _closure(G, sources)
     if observed is not None:
-        keep &= _closure(G.T.tocsr(), observed)
+        keep &= _closure(GT, observed)
     return keep
 
 
@@ -170,7 +187,7 @@ def _closure(G, start: NDArray) -> NDArray:
     reach = start.copy()
     frontier = start.copy()
     while frontier.any():
-        new = (G @ frontier.astype(np.int8)) != 0
+        new = (G @ frontier.astype(np.float32)) > 0
         frontier = new & ~reach
         reach |= new
     return reach
@@ -259,6 +276,8 @@ class LinearMarcher:
         self.holds = holds(hold, self.B.shape[1])
         self._plans: dict = {}
         self._groups: dict = {}  # observability.lag_groups per structurally kept set
+        self._graph = None  # sparsity_graph(A), built at the first prepare
+        self._keeps: dict = {}  # structural_keep per (sources, observed)
         self.path = "modal"
         self.reason = ""
         self.marched = 0
@@ -278,17 +297,19 @@ class LinearMarcher:
 
         idx = np.flatnonzero(keep)
         Ak, Bk = self.A[np.ix_(idx, idx)], self.B[np.ix_(idx, active)]
-        # outputs only: the unobserved combinations of lag groups are removed exactly (x = T x_r)
-        T = None
+        # outputs only: the unobserved combinations of lag groups are removed exactly (x = T x_r,
+        # T kept in pieces: observability.observed_blocks)
+        tb = None
         if outputs is not None and idx.size:
             groups = self._groups.get(keep.tobytes())
             if groups is None:
                 groups = self._groups[keep.tobytes()] = lag_groups(Ak)
                 while len(self._groups) > 8:
                     self._groups.pop(next(iter(self._groups)))
-            T = observed_basis(Ak, self.C[np.ix_(outputs, idx)], groups) if groups else None
-        if T is not None:
-            Ak, Bk = project(Ak, T), T.T @ Bk
+            tb = observed_blocks(Ak, self.C[np.ix_(outputs, idx)], groups) if groups else None
+        if tb is not None:
+            Ak, Bk = project_blocks(Ak, Bk, tb)
+            Ak = np.ascontiguousarray(Ak)
         form = block_form(Ak, self.max_condition) if idx.size else None
         if form is None:
             plan = {"idx": idx, "form": None}
@@ -303,19 +324,27 @@ class LinearMarcher:
             else:
                 blocks = np.arange(form.sizes.size)
             sub = bd.sub_form(full, blocks)
-            cols = np.concatenate([np.arange(full.off[j], full.off[j + 1]) for j in blocks]) if blocks.size \
-                else np.zeros(0, dtype=int)
+            cols = bd.block_columns(full.off, blocks)
             Bt = Bt[cols]
-            Phi, F0, F1 = bd.step_factors(sub, self.dt)
-            G0 = bd.block_apply(sub.off, F0, Bt)
-            G1 = bd.block_apply(sub.off, F1, Bt)
-            G1[:, self.holds[active] == "zoh"] = 0.0
-            phi, poff = bd.pack_blocks(sub.off, Phi)
-            Wc = full.W[:, cols] if T is None else T @ full.W[:, cols]
-            plan = {"idx": idx, "form": form, "cols": cols, "W": np.ascontiguousarray(Wc), "T": T,
-                    "x0_zero": x0_zero,
+            zoh = self.holds[active] == "zoh"
+            phi, poff, G0, G1, Phi = bd.step_inputs(sub, self.dt, Bt, zoh)
+            G = np.hstack([G0, G1])
+            split = None
+            if form.kind == "modal":
+                # the split layout of the modal kernel (cs_scan_modal): the first coordinates of the
+                # 2×2 blocks, their second ones, then the 1×1 blocks; cols, W and G in that order
+                two = sub.sizes == 2
+                s0, p2 = sub.off[:-1], poff[two]
+                order = np.concatenate([s0[two], s0[two] + 1, s0[~two]])
+                phis = np.concatenate([phi[p2], phi[p2 + 1], phi[p2 + 2], phi[p2 + 3], phi[poff[~two]]])
+                cols, G = cols[order], G[order]
+                split = {"n2": int(np.sum(two)), "n1": int(np.sum(~two)), "phi": np.ascontiguousarray(phis),
+                         "order": order, "inv": np.argsort(order), "Gc": np.ascontiguousarray(G.T)}
+            # W in the reduced coordinates; C·T·W per output set in run (T never formed)
+            plan = {"idx": idx, "form": form, "cols": cols, "W": np.ascontiguousarray(full.W[:, cols]),
+                    "T": tb, "x0_zero": x0_zero, "split": split,
                     "Phi": Phi, "phi": phi, "poff": poff, "off": sub.off,
-                    "G": np.ascontiguousarray(np.hstack([G0, G1])), "off32": sub.off.astype(np.int32)}
+                    "G": np.ascontiguousarray(G), "off32": sub.off.astype(np.int32)}
         self._plans[key] = plan
         if len(self._plans) > 16:
             self._plans.pop(next(iter(self._plans)))
@@ -331,7 +360,15 @@ class LinearMarcher:
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
         sources = np.any(self.B[:, active] != 0, axis=1) | (x0 != 0)
         observed = None if return_states else np.any(self.C[out_idx] != 0, axis=0)
-        keep = structural_keep(self.A, sources, observed) if n else np.zeros(0, dtype=bool)
+        kkey = (sources.tobytes(), None if observed is None else observed.tobytes())
+        keep = self._keeps.get(kkey)
+        if keep is None:
+            if n and self._graph is None:
+                self._graph = sparsity_graph(self.A)
+            keep = structural_keep(self.A, sources, observed, self._graph) if n else np.zeros(0, dtype=bool)
+            self._keeps[kkey] = keep
+            while len(self._keeps) > 16:
+                self._keeps.pop(next(iter(self._keeps)))
         return self._plan(keep, active, not np.any(x0[keep] != 0), None if return_states else out_idx)
 
     # ------------------------------------------------------------------ run
@@ -354,7 +391,7 @@ class LinearMarcher:
         nt = U.shape[1]
         out_idx = np.arange(self.C.shape[0]) if outputs is None else np.asarray(outputs, dtype=int)
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
-        active = np.flatnonzero(np.any(U != 0, axis=1))
+        active = np.flatnonzero(U.any(axis=1))  # nonzero (NaN counts): as np.any(U != 0), no temporary
         plan = self.prepare(active, x0, return_states, out_idx)
         idx, form = plan["idx"], plan["form"]
         # time-major: each block of time is one contiguous GEMM output (every row is written below)
@@ -369,13 +406,14 @@ class LinearMarcher:
             cws = plan.setdefault("CW", {})  # C W per requested output set (an n_req × n × n GEMM)
             CW = cws.get(out_idx.tobytes())
             if CW is None:
-                CW = cws[out_idx.tobytes()] = self.C[np.ix_(out_idx, idx)] @ Wk
+                Ck = self.C[np.ix_(out_idx, idx)]
+                CW = cws[out_idx.tobytes()] = (Ck if plan["T"] is None else times_basis(Ck, plan["T"])) @ Wk
                 while len(cws) > 4:
                     cws.pop(next(iter(cws)))
             if plan["x0_zero"]:
                 r = np.zeros(nk)
             else:
-                xk = x0[idx] if plan["T"] is None else plan["T"].T @ x0[idx]
+                xk = x0[idx] if plan["T"] is None else times_basis(x0[idx][None, :], plan["T"])[0]
                 r = np.ascontiguousarray(form.coords(xk[:, None])[cols, 0])
             Ua = U[active]
             Vt = np.empty((nt - 1, 2 * active.size))  # time-major [u_k, u_{k+1} - u_k]
@@ -396,21 +434,37 @@ class LinearMarcher:
             if return_states:
                 X[idx, 0] = Wk @ r
             Rbuf = np.empty((min(block, nt - 1), nk)) if lib is not None else None  # reused: no page faults
+            split = plan["split"]
             if lib is not None:  # the pointers of the fixed arrays, once (ctypes' .data costs ~10 µs)
                 P = _kernels.ptr
-                fixed = (nk, len(plan["Phi"]), P(plan["off32"]), P(plan["phi"]), P(plan["poff"]))
                 p_r, p_R, p_G, p_V = P(r), P(Rbuf), P(G), P(Vt)
                 row_v = Vt.strides[0]
+                if split is not None:  # the modal kernel, vectorised over the modes (split layout)
+                    work = np.empty(nk)
+                    fixed = (split["n2"], split["n1"], P(split["phi"]))
+                    tail = (p_r, p_R, P(work))
+                    p_G = P(split["Gc"])
+                else:
+                    fixed = (nk, len(plan["Phi"]), P(plan["off32"]), P(plan["phi"]), P(plan["poff"]))
             for k0 in range(0, nt - 1, block):
                 k1 = min(k0 + block, nt - 1)
                 s = k1 - k0
                 if lib is not None:
                     R = Rbuf[:s]
-                    if fused:  # Vt is C-contiguous: block k0's rows start k0 rows in
+                    if split is not None and fused:  # Vt is C-contiguous: block k0's rows start k0 rows in
+                        lib.cs_scan_modal(*fixed, G.shape[1], p_G, p_V + k0 * row_v, s, *tail)
+                    elif split is not None:
+                        Wb = np.ascontiguousarray(Vt[k0:k1] @ G.T)
+                        lib.cs_scan_modal(*fixed, 0, None, P(Wb), s, *tail)
+                    elif fused:
                         lib.cs_scan(*fixed, G.shape[1], p_G, p_V + k0 * row_v, s, p_r, p_R)
                     else:
                         Wb = np.ascontiguousarray(Vt[k0:k1] @ G.T)
                         lib.cs_scan(*fixed, 0, None, P(Wb), s, p_r, p_R)
+                elif split is not None:  # the block scan in block order, back to the split layout
+                    inv = split["inv"]
+                    R = bd.scan_numpy(plan["off"], plan["Phi"], (Vt[k0:k1] @ G.T)[:, inv], r[inv])[:, split["order"]]
+                    r = R[-1].copy()
                 else:
                     R = bd.scan_numpy(plan["off"], plan["Phi"], Vt[k0:k1] @ G.T, r)
                     r = R[-1].copy()

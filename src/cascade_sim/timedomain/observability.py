@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["lag_groups", "observed_basis", "project"]
+__all__ = ["basis_matrix", "lag_groups", "observed_basis", "observed_blocks", "project", "project_blocks",
+           "times_basis"]
 
 #: the outputs' rows of a group count as inside the row space the forces give when their part
 #: outside it is below this fraction of their norm (measured ≤ 5e-13 on the 36-blade rotor's lift
@@ -40,12 +41,13 @@ def lag_groups(A: NDArray, min_group: int = 2) -> list:
     _, inv, counts = np.unique(d, return_inverse=True, return_counts=True)
     for v in np.flatnonzero(counts >= min_group):
         S = np.flatnonzero(inv == v)
-        sub = A[np.ix_(S, S)]
-        if np.any(sub - np.diag(np.diag(sub)) != 0):
+        AS = A[:, S]
+        sub = AS[S]
+        if np.count_nonzero(sub) != np.count_nonzero(np.diagonal(sub)):
             continue
         rest = np.ones(n, dtype=bool)
         rest[S] = False
-        P = _row_space(A[rest][:, S])
+        P = _row_space(AS[rest])
         if P is not None and P.shape[1] < S.size:  # a full row space stays full with the outputs
             out.append((S, P))
     return out
@@ -69,9 +71,28 @@ def observed_basis(A: NDArray, C: NDArray, groups: list | None = None) -> NDArra
     ndarray (n, n_r) or None
         x = T x_r for every observed quantity; T is the identity outside the groups.
     """
+    blocks = observed_blocks(A, C, groups)
+    return None if blocks is None else basis_matrix(A.shape[0], blocks)
+
+
+def observed_blocks(A: NDArray, C: NDArray, groups: list | None = None) -> list | None:
+    """The groups with unobserved combinations and the bases of what is observed, [(S, P)]
+    (:func:`observed_basis`'s T in pieces: T = I outside the S, P on each S), or None.
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+    C : ndarray (p, n)
+        The rows of the outputs wanted.
+    groups : list, optional
+        :func:`lag_groups` of A, if already computed.
+
+    Returns
+    -------
+    list of (ndarray of int, ndarray) or None
+    """
     n = A.shape[0]
     blocks = []
-    done = np.zeros(n, dtype=bool)
     for S, P in (lag_groups(A) if groups is None else groups):
         # the basis from A alone when the outputs read nothing else (the usual case: lift and
         # moment read the lags as the forces do), so that every output set shares it (and the
@@ -84,10 +105,20 @@ def observed_basis(A: NDArray, C: NDArray, groups: list | None = None) -> NDArra
             if P.shape[1] >= S.size:
                 continue
         blocks.append((S, P))  # the observed combinations: the row space of [A[~S, S]; C[:, S]]
+    return blocks or None
+
+
+def _others(n: int, blocks: list) -> NDArray:
+    done = np.zeros(n, dtype=bool)
+    for S, _ in blocks:
         done[S] = True
-    if not blocks:
-        return None
-    others = np.flatnonzero(~done)
+    return np.flatnonzero(~done)
+
+
+def basis_matrix(n: int, blocks: list) -> NDArray:
+    """T (n × n_r) of :func:`observed_blocks`' pieces: the identity on the states outside the
+    groups (first, in order), then each group's P on its states."""
+    others = _others(n, blocks)
     n_r = others.size + sum(P.shape[1] for _, P in blocks)
     T = np.zeros((n, n_r))
     T[others, np.arange(others.size)] = 1.0
@@ -96,6 +127,28 @@ def observed_basis(A: NDArray, C: NDArray, groups: list | None = None) -> NDArra
         T[np.ix_(S, np.arange(c, c + P.shape[1]))] = P
         c += P.shape[1]
     return T
+
+
+def times_basis(M: NDArray, blocks: list) -> NDArray:
+    """M T for T = :func:`basis_matrix` of ``blocks`` (M: k × n): the identity columns are
+    copies, each group's columns M[:, S] P a small product."""
+    others = _others(M.shape[1], blocks)
+    n_r = others.size + sum(P.shape[1] for _, P in blocks)
+    out = np.empty((M.shape[0], n_r))
+    out[:, :others.size] = M[:, others]
+    c = others.size
+    for S, P in blocks:
+        out[:, c:c + P.shape[1]] = M[:, S] @ P
+        c += P.shape[1]
+    return out
+
+
+def project_blocks(A: NDArray, B: NDArray, blocks: list) -> tuple[NDArray, NDArray]:
+    """TᵀAT and TᵀB for T = :func:`basis_matrix` of ``blocks``, group by group (as
+    :func:`project`, without forming T): AT by :func:`times_basis`, then Tᵀ(AT) and TᵀB by
+    the same on the transposes."""
+    AT = times_basis(A, blocks)
+    return times_basis(AT.T, blocks).T, times_basis(np.asarray(B).T, blocks).T
 
 
 def project(A: NDArray, T: NDArray) -> NDArray:
@@ -121,9 +174,16 @@ def project(A: NDArray, T: NDArray) -> NDArray:
 
 def _row_space(M: NDArray) -> NDArray | None:
     """An orthonormal basis (columns) of the row space of M (numerical rank as numpy's
-    ``matrix_rank``: singular values above σ_max·max(shape)·ε), None for an empty M."""
+    ``matrix_rank``: singular values above σ_max·max(shape)·ε), None for an empty M.
+
+    The SVD is taken of M's nonzero rows only (the same singular values and row space: a
+    zero row adds nothing), with the tolerance of M's full shape; a rotor's lag group is read
+    by 72 of 360 rows on the 36-blade benchmark."""
     if M.size == 0:
         return None
-    s, vh = np.linalg.svd(M, full_matrices=False)[1:]
+    rows = np.flatnonzero(np.any(M != 0, axis=1))
+    if rows.size == 0:
+        return np.zeros((M.shape[1], 0))
+    s, vh = np.linalg.svd(M[rows], full_matrices=False)[1:]
     tol = s[0] * max(M.shape) * np.finfo(float).eps if s.size else 0.0
     return vh[:int(np.sum(s > tol))].T
