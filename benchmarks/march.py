@@ -2,7 +2,8 @@
 
 1. A 36-blade 2-DOF flat-plate-cascade rotor (mistuned) with 4 lags (motion fit) and an impact
    on one blade, 2·10⁴ steps: `cascade_sim.march` (set-up and run timed separately, all 216
-   outputs and the 72 displacements) vs `control.forced_response` (both exact: FOH) and vs
+   outputs and the 72 displacements, each total its own set-up from scratch plus its run; the
+   set-up of both output sets on one marcher, which earlier sessions counted for both, is shown too) vs `control.forced_response` (both exact: FOH) and vs
    `scipy.integrate.solve_ivp` (DOP853, rtol 1e-8), errors against our march (exact), and the
    limit: one real GEMM forming the requested outputs from the states (C_req · X).
 2. The casing rub on a 12-blade rotor: `RubMarcher` (compiled kernel, and its Python loop) vs
@@ -142,14 +143,20 @@ def linear_section(quick: bool, results: dict) -> None:
 
     act = np.flatnonzero(np.any(U != 0, axis=1))
 
-    def ours_setup():  # pruning, decomposition and step factors from scratch
+    def ours_setup(outputs, key):  # pruning, decomposition and step factors from scratch
+        def f():
+            mar = fresh_setup(sys, dt)
+            mar.prepare(act, None, False, outputs)
+            holder[key] = mar
+        return f
+
+    def ours_setup_both():  # one marcher serving both output sets (one eigen-decomposition)
         mar = fresh_setup(sys, dt)
         mar.prepare(act, None, False, None)
         mar.prepare(act, None, False, disp)
-        holder["m"] = mar
 
-    def ours(idx):
-        return lambda: holder["m"].run(U, None, return_states=False, outputs=idx)
+    def ours(idx, key):
+        return lambda: holder[key].run(U, None, return_states=False, outputs=idx)
 
     A, B, D = (np.asarray(x) for x in (sys.A, sys.B, sys.D))
 
@@ -159,9 +166,11 @@ def linear_section(quick: bool, results: dict) -> None:
 
     n_ivp = steps if quick else steps // 4  # solve_ivp is slow: time a quarter and scale
     methods = {
-        "setup": ours_setup,
-        "run216": ours(None),
-        "run72": ours(disp),
+        "setup": ours_setup(None, "m"),
+        "setup72": ours_setup(disp, "m72"),
+        "setup_both": ours_setup_both,
+        "run216": ours(None, "m"),
+        "run72": ours(disp, "m72"),
         "limit216": lambda: C @ Xr,
         "limit72": lambda: C[disp] @ Xr,
         "forced_response": lambda: ct.forced_response(sys, T, U),
@@ -177,12 +186,14 @@ def linear_section(quick: bool, results: dict) -> None:
     err_ivp = np.max(np.abs(Yivp - Y[:, :n_ivp + 1])) / np.max(np.abs(Y[:, :n_ivp + 1]))
     err72 = np.max(np.abs(out["run72"][0] - Y[disp])) / np.max(np.abs(Y[disp]))
     t_ivp = best["solve_ivp"] * steps / n_ivp
-    t216, t72 = best["setup"] + best["run216"], best["setup"] + best["run72"]
+    t216, t72 = best["setup"] + best["run216"], best["setup72"] + best["run72"]
     kept = next(iter(mar._plans.values()))["idx"].size
     mar.run(U, None, return_states=False)  # the 216-output plan's marched count
     marched = getattr(mar, "marched", kept)
     results["vs_forced_response"] = best["forced_response"] / t216
     results["vs_forced_response_72"] = best["forced_response"] / t72
+    # sessions up to 8 counted one set-up of both output sets (one marcher) for both totals
+    results["vs_forced_response_72_shared_setup"] = best["forced_response"] / (best["setup_both"] + best["run72"])
     results["vs_solve_ivp"] = t_ivp / t216
     # the limit, robustly: the median of paired run/limit ratios over many interleaved rounds
     vs_limit, med_run216, med_lim216 = paired_ratio(methods["run216"], methods["limit216"])
@@ -196,8 +207,9 @@ def linear_section(quick: bool, results: dict) -> None:
     print("| method | setup [s] | run [s] | total [s] | ratio to ours (216 outputs) | max rel. error vs ours |")
     print("|---|---:|---:|---:|---:|---:|")
     print(f"| cascade_sim.march, 216 outputs | {best['setup']:.3f} | {best['run216']:.3f} | {t216:.3f} | 1 | — |")
-    print(f"| cascade_sim.march, 72 displacements | {best['setup']:.3f} | {best['run72']:.3f} | {t72:.3f} | "
+    print(f"| cascade_sim.march, 72 displacements | {best['setup72']:.3f} | {best['run72']:.3f} | {t72:.3f} | "
           f"{t72 / t216:.2f} | {err72:.1e} |")
+    print(f"| cascade_sim.march, set-up of both output sets on one marcher | {best['setup_both']:.3f} | — | — | — | — |")
     print(f"| limit: one GEMM C·X, 216 outputs × {sys.nstates} states | — | {best['limit216']:.3f} | — | "
           f"{best['limit216'] / t216:.2f} | — |")
     print(f"| limit: one GEMM C·X, 72 outputs | — | {best['limit72']:.3f} | — | {best['limit72'] / t216:.2f} | — |")
@@ -206,7 +218,8 @@ def linear_section(quick: bool, results: dict) -> None:
     print(f"| solve_ivp DOP853 rtol 1e-8 (scaled from {n_ivp} steps) | — | — | {t_ivp:.2f} | "
           f"{results['vs_solve_ivp']:.0f} | {err_ivp:.1e} |")
     print(f"\nforced_response / ours: {results['vs_forced_response']:.1f}× (216 outputs), "
-          f"{results['vs_forced_response_72']:.1f}× (72); run / limit, median of {LIMIT_REPEATS} paired "
+          f"{results['vs_forced_response_72']:.1f}× (72; "
+          f"{results['vs_forced_response_72_shared_setup']:.1f}× with the set-up of both output sets); run / limit, median of {LIMIT_REPEATS} paired "
           f"rounds: {results['vs_limit']:.2f} (216; medians {med_run216:.3f} s / {med_lim216:.3f} s), "
           f"{results['vs_limit_72']:.2f} (72; {med_run72:.3f} s / {med_lim72:.3f} s)")
 

@@ -71,7 +71,7 @@ def _declare(lib: ctypes.CDLL) -> None:
     lib.cs_scan.argtypes = [I, I, P, P, P, I, P, P, I, P, P]
     if hasattr(lib, "cs_scan_modal"):
         lib.cs_scan_modal.restype = None
-        lib.cs_scan_modal.argtypes = [I, I, P, I, P, P, I, P, P, P]
+        lib.cs_scan_modal.argtypes = [I, I, P, I, P, P, I, P, P, I, P]
     if hasattr(lib, "cs_rub_run"):
         lib.cs_rub_run.restype = ctypes.c_int
         lib.cs_rub_run.argtypes = [P] * 25

@@ -73,7 +73,8 @@ void cs_scan(int n, int nblk, const int *off, const double *phi, const int *poff
  * the same operations in the same order as cs_scan's 2x2 and 1x1 blocks (no FMA contraction:
  * -std=c99 keeps -ffp-contract=off), hence the same numbers.  G, when given, is stored column
  * by column (m x n, Gc[c n + j]), w = sum_c Gc[c] v_c accumulated from 0 in c order as in
- * cs_scan; without G, V holds w itself.  work: n doubles of scratch.
+ * cs_scan; without G, V holds w itself.  R's rows are ldr apart (ldr >= n: the caller may keep
+ * other columns beside the states, e.g. the inputs of the feedthrough).  work: n doubles.
  */
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__) && !defined(__clang__)
 #define CS_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
@@ -84,15 +85,15 @@ void cs_scan(int n, int nblk, const int *off, const double *phi, const int *poff
 CS_CLONES
 void cs_scan_modal(int n2, int n1, const double *restrict phi, int m, const double *restrict Gc,
                    const double *restrict V, int nt, double *restrict r, double *restrict R,
-                   double *restrict work)
+                   int ldr, double *restrict work)
 {
     const int n = 2 * n2 + n1;
     const double *P00 = phi, *P01 = phi + n2, *P10 = phi + 2 * n2, *P11 = phi + 3 * n2;
     const double *Ps = phi + 4 * n2;
     for (int k = 0; k < nt; ++k) {
         const double *restrict v = V + (size_t)k * (size_t)(Gc ? m : n);
-        const double *restrict x = k ? R + (size_t)(k - 1) * (size_t)n : r;
-        double *restrict out = R + (size_t)k * (size_t)n;
+        const double *restrict x = k ? R + (size_t)(k - 1) * (size_t)ldr : r;
+        double *restrict out = R + (size_t)k * (size_t)ldr;
         const double *restrict w = v;
         if (Gc) {
             for (int j = 0; j < n; ++j) work[j] = 0.0;
@@ -112,5 +113,5 @@ void cs_scan_modal(int n2, int n1, const double *restrict phi, int m, const doub
         for (int i = 0; i < n1; ++i) out[o + i] = Ps[i] * x[o + i] + w[o + i];
     }
     if (nt > 0)
-        for (int i = 0; i < n; ++i) r[i] = R[(size_t)(nt - 1) * (size_t)n + i];
+        for (int i = 0; i < n; ++i) r[i] = R[(size_t)(nt - 1) * (size_t)ldr + i];
 }

@@ -391,7 +391,7 @@ class LinearMarcher:
         nt = U.shape[1]
         out_idx = np.arange(self.C.shape[0]) if outputs is None else np.asarray(outputs, dtype=int)
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
-        active = np.flatnonzero(U.any(axis=1))  # nonzero (NaN counts): as np.any(U != 0), no temporary
+        active = np.flatnonzero(np.any(U != 0, axis=1))
         plan = self.prepare(active, x0, return_states, out_idx)
         idx, form = plan["idx"], plan["form"]
         # time-major: each block of time is one contiguous GEMM output (every row is written below)
@@ -433,8 +433,13 @@ class LinearMarcher:
                 Yt[0] += Ut[0] @ Dt
             if return_states:
                 X[idx, 0] = Wk @ r
-            Rbuf = np.empty((min(block, nt - 1), nk)) if lib is not None else None  # reused: no page faults
-            split = plan["split"]
+            split = plan["split"] if lib is not None else None
+            # the modal kernel keeps the inputs of the feedthrough beside the states in its buffer,
+            # so that one GEMM forms y = CW r + D u per block of time
+            aug = split is not None and Ut is not None
+            Rbuf = np.empty((min(block, nt - 1), nk + (active.size if aug else 0))) if lib is not None else None
+            if aug:
+                CWt = np.ascontiguousarray(np.vstack([CWt, Dt]))
             if lib is not None:  # the pointers of the fixed arrays, once (ctypes' .data costs ~10 µs)
                 P = _kernels.ptr
                 p_r, p_R, p_G, p_V = P(r), P(Rbuf), P(G), P(Vt)
@@ -442,7 +447,7 @@ class LinearMarcher:
                 if split is not None:  # the modal kernel, vectorised over the modes (split layout)
                     work = np.empty(nk)
                     fixed = (split["n2"], split["n1"], P(split["phi"]))
-                    tail = (p_r, p_R, P(work))
+                    tail = (p_r, p_R, Rbuf.shape[1], P(work))
                     p_G = P(split["Gc"])
                 else:
                     fixed = (nk, len(plan["Phi"]), P(plan["off32"]), P(plan["phi"]), P(plan["poff"]))
@@ -461,19 +466,22 @@ class LinearMarcher:
                     else:
                         Wb = np.ascontiguousarray(Vt[k0:k1] @ G.T)
                         lib.cs_scan(*fixed, 0, None, P(Wb), s, p_r, p_R)
-                elif split is not None:  # the block scan in block order, back to the split layout
-                    inv = split["inv"]
-                    R = bd.scan_numpy(plan["off"], plan["Phi"], (Vt[k0:k1] @ G.T)[:, inv], r[inv])[:, split["order"]]
+                elif plan["split"] is not None:  # the block scan in block order, back to the split layout
+                    sp = plan["split"]
+                    R = bd.scan_numpy(plan["off"], plan["Phi"], (Vt[k0:k1] @ G.T)[:, sp["inv"]], r[sp["inv"]])
+                    R = R[:, sp["order"]]
                     r = R[-1].copy()
                 else:
                     R = bd.scan_numpy(plan["off"], plan["Phi"], Vt[k0:k1] @ G.T, r)
                     r = R[-1].copy()
                 Yb = Yt[k0 + 1:k1 + 1]
+                if aug:
+                    R[:, nk:] = Ut[k0 + 1:k1 + 1]
                 np.matmul(R, CWt, out=Yb)  # one real GEMM per block of time
-                if Ut is not None:
+                if Ut is not None and not aug:
                     Yb += Ut[k0 + 1:k1 + 1] @ Dt
                 if return_states:
-                    X[idx, k0 + 1:k1 + 1] = Wk @ R.T
+                    X[idx, k0 + 1:k1 + 1] = Wk @ R[:, :nk].T
             return Yt.T, X
         if active.size:
             Dt = self.D[np.ix_(out_idx, active)].T
