@@ -183,6 +183,11 @@ def structural_keep(A: NDArray, sources: NDArray, observed: NDArray | None, grap
     return keep
 
 
+def _sub(M: NDArray, rows: NDArray, cols: NDArray) -> NDArray:
+    """M[np.ix_(rows, cols)], by two takes (~5× cheaper for a 432 × 432 block of 648 × 648)."""
+    return M.take(rows, axis=0).take(cols, axis=1)
+
+
 def _closure(G, start: NDArray) -> NDArray:
     reach = start.copy()
     frontier = start.copy()
@@ -296,7 +301,7 @@ class LinearMarcher:
             return plan
 
         idx = np.flatnonzero(keep)
-        Ak, Bk = self.A[np.ix_(idx, idx)], self.B[np.ix_(idx, active)]
+        Ak, Bk = _sub(self.A, idx, idx), _sub(self.B, idx, active)
         # outputs only: the unobserved combinations of lag groups are removed exactly (x = T x_r,
         # T kept in pieces: observability.observed_blocks)
         tb = None
@@ -306,7 +311,7 @@ class LinearMarcher:
                 groups = self._groups[keep.tobytes()] = lag_groups(Ak)
                 while len(self._groups) > 8:
                     self._groups.pop(next(iter(self._groups)))
-            tb = observed_blocks(Ak, self.C[np.ix_(outputs, idx)], groups) if groups else None
+            tb = observed_blocks(Ak, _sub(self.C, outputs, idx), groups) if groups else None
         if tb is not None:
             Ak, Bk = project_blocks(Ak, Bk, tb)
             Ak = np.ascontiguousarray(Ak)
@@ -341,7 +346,7 @@ class LinearMarcher:
                 split = {"n2": int(np.sum(two)), "n1": int(np.sum(~two)), "phi": np.ascontiguousarray(phis),
                          "order": order, "inv": np.argsort(order), "Gc": np.ascontiguousarray(G.T)}
             # W in the reduced coordinates; C·T·W per output set in run (T never formed)
-            plan = {"idx": idx, "form": form, "cols": cols, "W": np.ascontiguousarray(full.W[:, cols]),
+            plan = {"idx": idx, "form": form, "cols": cols, "W": full.W.take(cols, axis=1),
                     "T": tb, "x0_zero": x0_zero, "split": split,
                     "Phi": Phi, "phi": phi, "poff": poff, "off": sub.off,
                     "G": np.ascontiguousarray(G), "off32": sub.off.astype(np.int32)}
@@ -406,7 +411,7 @@ class LinearMarcher:
             cws = plan.setdefault("CW", {})  # C W per requested output set (an n_req × n × n GEMM)
             CW = cws.get(out_idx.tobytes())
             if CW is None:
-                Ck = self.C[np.ix_(out_idx, idx)]
+                Ck = _sub(self.C, out_idx, idx)
                 CW = cws[out_idx.tobytes()] = (Ck if plan["T"] is None else times_basis(Ck, plan["T"])) @ Wk
                 while len(cws) > 4:
                     cws.pop(next(iter(cws)))
@@ -427,7 +432,7 @@ class LinearMarcher:
             Yt[0] = CW @ r
             CWt = np.ascontiguousarray(CW.T)
             # the feedthrough D u, added block by block while the block is in cache (time-major)
-            Dt = self.D[np.ix_(out_idx, active)].T if active.size else None
+            Dt = _sub(self.D, out_idx, active).T if active.size else None
             Ut = np.ascontiguousarray(Ua.T) if Dt is not None and np.any(Dt) else None
             if Ut is not None:
                 Yt[0] += Ut[0] @ Dt
@@ -484,7 +489,7 @@ class LinearMarcher:
                     X[idx, k0 + 1:k1 + 1] = Wk @ R[:, :nk].T
             return Yt.T, X
         if active.size:
-            Dt = self.D[np.ix_(out_idx, active)].T
+            Dt = _sub(self.D, out_idx, active).T
             if np.any(Dt):
                 Yt += U[active].T @ Dt  # time-major, contiguous
         return Yt.T, X

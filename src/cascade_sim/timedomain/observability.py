@@ -42,7 +42,7 @@ def lag_groups(A: NDArray, min_group: int = 2) -> list:
     _, inv, counts = np.unique(d, return_inverse=True, return_counts=True)
     for v in np.flatnonzero(counts >= min_group):
         S = np.flatnonzero(inv == v)
-        AS = A[:, S]
+        AS = A.take(S, axis=1)
         sub = AS[S]
         if np.count_nonzero(sub) != np.count_nonzero(np.diagonal(sub)):
             continue
@@ -139,20 +139,31 @@ def times_basis(M: NDArray, blocks: list) -> NDArray:
     others = _others(M.shape[1], blocks)
     n_r = others.size + sum(P.shape[1] for _, P in blocks)
     out = np.empty((M.shape[0], n_r))
-    out[:, :others.size] = M[:, others]
+    out[:, :others.size] = M.take(others, axis=1)
     c = others.size
     for S, P in blocks:
-        out[:, c:c + P.shape[1]] = M[:, S] @ P
+        out[:, c:c + P.shape[1]] = M.take(S, axis=1) @ P
         c += P.shape[1]
     return out
 
 
 def project_blocks(A: NDArray, B: NDArray, blocks: list) -> tuple[NDArray, NDArray]:
     """TᵀAT and TᵀB for T = :func:`basis_matrix` of ``blocks``, group by group (as
-    :func:`project`, without forming T): AT by :func:`times_basis`, then Tᵀ(AT) and TᵀB by
-    the same on the transposes."""
+    :func:`project`, without forming T): AT by :func:`times_basis`, then its rows: copies for
+    the identity part, Pᵀ(AT)[S] for each group."""
     AT = times_basis(A, blocks)
-    return times_basis(AT.T, blocks).T, times_basis(np.asarray(B).T, blocks).T
+    others = _others(A.shape[0], blocks)
+    B = np.asarray(B)
+    out = np.empty((AT.shape[1], AT.shape[1]))
+    Bt = np.empty((AT.shape[1],) + B.shape[1:])
+    out[:others.size] = AT[others]
+    Bt[:others.size] = B[others]
+    c = others.size
+    for S, P in blocks:
+        out[c:c + P.shape[1]] = P.T @ AT[S]
+        Bt[c:c + P.shape[1]] = P.T @ B[S]
+        c += P.shape[1]
+    return out, Bt
 
 
 def project(A: NDArray, T: NDArray) -> NDArray:
