@@ -69,12 +69,14 @@ def _random_modal_system(seed=2, n_pairs=7, n_real=4, m=3, p=5):
 
 
 @needs_cc
-def test_split_modal_kernel_equals_the_block_kernel(rotor_sys):
+@pytest.mark.parametrize("n_inputs", [1, 2])  # one FOH input: the kernel's fused m = 2 branch
+def test_split_modal_kernel_equals_the_block_kernel(rotor_sys, n_inputs):
     sys = rotor_sys
     dt, steps = 2e-5, 700
     U = np.zeros((sys.ninputs, steps + 1))
     U[sys.input_labels.index("force_h[0]"), 5:40] = 300.0
-    U[sys.input_labels.index("force_alpha[3]")] = np.sin(2000 * np.arange(steps + 1) * dt)
+    if n_inputs == 2:
+        U[sys.input_labels.index("force_alpha[3]")] = np.sin(2000 * np.arange(steps + 1) * dt)
     mk = LinearMarcher(sys, dt)
     active = np.flatnonzero(np.any(U != 0, axis=1))
     plan = mk.prepare(active)

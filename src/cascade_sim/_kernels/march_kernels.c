@@ -95,6 +95,28 @@ void cs_scan_modal(int n2, int n1, const double *restrict phi, int m, const doub
         const double *restrict x = k ? R + (size_t)(k - 1) * (size_t)ldr : r;
         double *restrict out = R + (size_t)k * (size_t)ldr;
         const double *restrict w = v;
+        if (Gc && m == 2) {  /* one input held by FOH (an impact): the projection fused in the step */
+            const double v0 = v[0], v1 = v[1];
+            const double *restrict g0 = Gc, *restrict g1 = Gc + n;
+            for (int i = 0; i < n2; ++i) {
+                const double a = x[i], c = x[n2 + i];
+                double wp = 0.0, wq = 0.0;
+                wp += g0[i] * v0;
+                wp += g1[i] * v1;
+                wq += g0[n2 + i] * v0;
+                wq += g1[n2 + i] * v1;
+                out[i] = P00[i] * a + P01[i] * c + wp;
+                out[n2 + i] = P10[i] * a + P11[i] * c + wq;
+            }
+            const int o = 2 * n2;
+            for (int i = 0; i < n1; ++i) {
+                double ws = 0.0;
+                ws += g0[o + i] * v0;
+                ws += g1[o + i] * v1;
+                out[o + i] = Ps[i] * x[o + i] + ws;
+            }
+            continue;
+        }
         if (Gc) {
             for (int j = 0; j < n; ++j) work[j] = 0.0;
             for (int c = 0; c < m; ++c) {
