@@ -14,8 +14,7 @@ the direct form it replaces, and the march through them against ``control.forced
   condition numbers by numpy, a closed-form bound);
 - the vectorised step factors against the per-block 2×2 products (``step_factors`` and
   ``block_apply``: the same products, 1e-15);
-- the vectorised cluster sweep against the brute-force pairwise definition of a cluster;
-- the full-rank shortcut of the lag groups against the SVD rank (``numpy.linalg.matrix_rank``).
+- the vectorised cluster sweep against the brute-force pairwise definition of a cluster.
 """
 
 from __future__ import annotations
@@ -189,17 +188,3 @@ def test_cluster_sweep_equals_the_pairwise_definition(near):
     got = [sorted(c) for c in bd._clusters(a, tol_of)]
     assert got == _brute_clusters(a, tol_of)
     assert any(len(c) > 1 for c in got) == near
-
-
-def test_full_rank_shortcut_agrees_with_the_svd_rank():
-    rng = np.random.default_rng(4)
-    for trial in range(40):
-        k, s = rng.integers(3, 30), rng.integers(1, 12)
-        r = int(rng.integers(0, s + 1))
-        M = rng.standard_normal((k, r)) @ rng.standard_normal((r, s)) if r else np.zeros((k, s))
-        M *= 10.0 ** rng.uniform(-3, 3, size=s)  # badly scaled columns
-        M[rng.random(k) < 0.3] = 0.0  # zero rows, as a lag group's readers have
-        if ob._surely_full_rank(M):
-            assert np.linalg.matrix_rank(M) == s
-    assert ob._surely_full_rank(np.eye(5)) and not ob._surely_full_rank(np.ones((5, 2)))
-    assert not ob._surely_full_rank(np.zeros((1, 3)))  # fewer nonzero rows than columns

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import lapack
 
 __all__ = ["basis_matrix", "lag_groups", "observed_basis", "observed_blocks", "project", "project_blocks",
            "times_basis"]
@@ -48,10 +47,7 @@ def lag_groups(A: NDArray, min_group: int = 2) -> list:
             continue
         rest = np.ones(n, dtype=bool)
         rest[S] = False
-        M = AS[rest]
-        if _surely_full_rank(M):  # e.g. the displacements (A[S, S] = 0), read through the stiffness
-            continue
-        P = _row_space(M)
+        P = _row_space(AS[rest])
         if P is not None and P.shape[1] < S.size:  # a full row space stays full with the outputs
             out.append((S, P))
     return out
@@ -185,24 +181,6 @@ def project(A: NDArray, T: NDArray) -> NDArray:
     out[cols] = AT[rows]
     out[rest_c] = T[np.ix_(rest_r, rest_c)].T @ AT[rest_r]
     return out
-
-
-#: a reader matrix whose R factor has an estimated reciprocal 1-norm condition above this has
-#: full column rank for :func:`_row_space` too (σ_min/σ_max ≥ rcond₁/|S| ≫ max(shape)·ε)
-FULL_RANK_RCOND = 1e-6
-
-
-def _surely_full_rank(M: NDArray) -> bool:
-    """True if M (k × s) certainly has rank s: its nonzero rows number at least s and the R
-    factor of their QR is well conditioned (LAPACK ``dtrcon``); False means "not known" (the
-    SVD decides).  Costs a QR instead of an SVD with its vectors."""
-    rows = np.flatnonzero(np.any(M != 0, axis=1))
-    s = M.shape[1]
-    if s == 0 or rows.size < s:
-        return False
-    R = np.linalg.qr(M[rows], mode="r")
-    rc, info = lapack.dtrcon(np.asfortranarray(R[:s, :s]), norm="1", uplo="U", diag="N")
-    return bool(info == 0 and rc > FULL_RANK_RCOND)
 
 
 def _row_space(M: NDArray) -> NDArray | None:
