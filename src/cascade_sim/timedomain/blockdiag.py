@@ -6,8 +6,9 @@ Two forms, one data structure (:class:`BlockForm`):
 - **modal** (``"modal"``): the eigenvector basis in real form.  A real eigenvalue λ
   gives a 1×1 block [λ]; a complex pair σ ± jω (eigenvector v, left row u of V⁻¹)
   gives the 2×2 block [[σ, -ω], [ω, σ]] in the coordinates (p, q) = (Re ux, Im ux),
-  x = Σ 2(Re v·p - Im v·q).  Only V⁻¹B and V⁻¹x₀ are needed: they are LU solves with
-  V, and the LU gives the condition estimate (LAPACK ``zgecon``) for free.  The exact
+  x = Σ 2(Re v·p - Im v·q) = W r.  Only W⁻¹B and W⁻¹x₀ are needed: they are real LU solves
+  with W (the complex V is formed only to repair a cluster), and the LU gives the condition
+  estimate (LAPACK ``dgecon``; cond₁(W) is within a factor 2 of cond₁(V)) for free.  The exact
   ZOH/FOH step of a 2×2 block is the rotation-scaling e^{σΔ}[[cos ωΔ, -sin ωΔ], [sin ωΔ,
   cos ωΔ]] (and its integrals, :func:`step_factors`).  An exactly repeated semisimple
   eigenvalue (the complex-pole realisation's padding pole, repeated ~N·padding times) gets
@@ -91,7 +92,7 @@ def modal_form(A: NDArray) -> BlockForm:
     Returns
     -------
     BlockForm
-        ``condition`` is the LU-based estimate of cond₁(V) (``inf`` if V is singular);
+        ``condition`` is the LU-based estimate of cond₁(W) (``inf`` if W is singular);
         ``reason`` says why the basis may be unusable (empty when it is fine).
 
     Notes
@@ -541,7 +542,18 @@ def _real_blocks(f: NDArray, sizes: NDArray) -> list:
 
 
 def block_columns(off: NDArray, blocks: NDArray) -> NDArray[np.intp]:
-    """The coordinates (columns of W) of the listed blocks, in order."""
+    """The coordinates (columns of W) of the listed blocks, in order.
+
+    Parameters
+    ----------
+    off : ndarray of int (p+1,)
+        Block j holds coordinates off[j]:off[j+1].
+    blocks : ndarray of int
+
+    Returns
+    -------
+    ndarray of int
+    """
     if blocks.size == 0:
         return np.zeros(0, dtype=np.intp)
     sizes = off[blocks + 1] - off[blocks]

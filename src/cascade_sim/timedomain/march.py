@@ -23,8 +23,16 @@ requested output observes are dropped (exact, on the sparsity of A), and for out
 the lag combinations nothing reads (:mod:`cascade_sim.timedomain.observability`); after
 it, from a zero start, the modal blocks no input reaches (to rounding, after rotating each
 repeated eigenvalue's blocks onto the inputs) are dropped too.  The scan runs in a
-compiled kernel fused with the input projection (:mod:`cascade_sim._kernels`, numpy fallback), and the requested outputs are formed
-per block of time by one real GEMM.  Python loops over blocks of time only.
+compiled kernel fused with the input projection (:mod:`cascade_sim._kernels`, numpy fallback;
+a modal form in the split layout ``cs_scan_modal`` vectorises over the modes: the first
+coordinates of the 2×2 blocks, their second ones, then the 1×1 blocks), and the requested
+outputs, with the feedthrough (the inputs kept beside the modes), are formed per block of time
+by one real GEMM, y = [CW D]·[r; u].  Python loops over blocks of time only.
+
+Set-up cost (issue 26): one eigen-decomposition (LAPACK ``dgeev``) of what remains after the
+pruning is the floor; around it the pruning works on a sparsity graph kept per marcher, the
+observability projection in pieces (T never formed), the step factors in closed form for all
+blocks at once.
 """
 
 from __future__ import annotations
@@ -155,9 +163,18 @@ DENSE_GRAPH_MAX = 2048
 
 
 def sparsity_graph(A: NDArray) -> tuple:
-    """The graph of :func:`structural_keep` (j → i when A_ij ≠ 0) and its transpose, each a
-    matrix G with (G @ f) > 0 exactly where a state with f > 0 reaches (dense float32 up to
-    :data:`DENSE_GRAPH_MAX` states, else CSR)."""
+    """The graph of :func:`structural_keep` (j → i when A_ij ≠ 0) and its transpose.
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+
+    Returns
+    -------
+    (G, Gᵀ)
+        Matrices with (G @ f) > 0 exactly where a state with f > 0 reaches, G_ij = [A_ij ≠ 0]
+        (dense float32 up to :data:`DENSE_GRAPH_MAX` states, else CSR).
+    """
     if A.shape[0] <= DENSE_GRAPH_MAX:
         G = (A != 0).astype(np.float32)
         return G, G.T

@@ -117,7 +117,18 @@ def _others(n: int, blocks: list) -> NDArray:
 
 def basis_matrix(n: int, blocks: list) -> NDArray:
     """T (n × n_r) of :func:`observed_blocks`' pieces: the identity on the states outside the
-    groups (first, in order), then each group's P on its states."""
+    groups (first, in order), then each group's P on its states.
+
+    Parameters
+    ----------
+    n : int
+        The number of states.
+    blocks : list of (S, P)
+
+    Returns
+    -------
+    ndarray (n, n_r)
+    """
     others = _others(n, blocks)
     n_r = others.size + sum(P.shape[1] for _, P in blocks)
     T = np.zeros((n, n_r))
@@ -130,8 +141,18 @@ def basis_matrix(n: int, blocks: list) -> NDArray:
 
 
 def times_basis(M: NDArray, blocks: list) -> NDArray:
-    """M T for T = :func:`basis_matrix` of ``blocks`` (M: k × n): the identity columns are
-    copies, each group's columns M[:, S] P a small product."""
+    """M T for T = :func:`basis_matrix` of ``blocks``: the identity columns are copies, each
+    group's columns M[:, S] P a small product.
+
+    Parameters
+    ----------
+    M : ndarray (k, n)
+    blocks : list of (S, P)
+
+    Returns
+    -------
+    ndarray (k, n_r)
+    """
     others = _others(M.shape[1], blocks)
     n_r = others.size + sum(P.shape[1] for _, P in blocks)
     out = np.empty((M.shape[0], n_r))
@@ -146,7 +167,18 @@ def times_basis(M: NDArray, blocks: list) -> NDArray:
 def project_blocks(A: NDArray, B: NDArray, blocks: list) -> tuple[NDArray, NDArray]:
     """TᵀAT and TᵀB for T = :func:`basis_matrix` of ``blocks``, group by group (as
     :func:`project`, without forming T): AT by :func:`times_basis`, then its rows: copies for
-    the identity part, Pᵀ(AT)[S] for each group."""
+    the identity part, Pᵀ(AT)[S] for each group.
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+    B : ndarray (n, m)
+    blocks : list of (S, P)
+
+    Returns
+    -------
+    (ndarray (n_r, n_r), ndarray (n_r, m))
+    """
     AT = times_basis(A, blocks)
     others = _others(A.shape[0], blocks)
     B = np.asarray(B)
