@@ -188,3 +188,21 @@ def test_cluster_sweep_equals_the_pairwise_definition(near):
     got = [sorted(c) for c in bd._clusters(a, tol_of)]
     assert got == _brute_clusters(a, tol_of)
     assert any(len(c) > 1 for c in got) == near
+
+
+def test_row_space_basis_is_the_svd_row_space():
+    """The lag groups' row-space basis (pivoted QR, the rank from the singular values) spans
+    the SVD's row space: the orthogonal projector onto it is unique, P Pᵀ = V_r V_rᵀ (1e-12:
+    the gap σ_r/σ_{r+1} ≥ 1e8 here bounds the angle between the two by ~1e-16·cond)."""
+    rng = np.random.default_rng(8)
+    for k, s, r in [(360, 72, 36), (40, 12, 5), (30, 6, 6), (9, 4, 0)]:
+        M = np.zeros((k, s))
+        live = rng.choice(k, size=max(r, 1) * 2, replace=False)  # most rows zero, as a group's readers
+        if r:
+            M[live] = (rng.standard_normal((live.size, r)) * 10.0 ** rng.uniform(-2, 2, r)) @ rng.standard_normal((r, s))
+        P = ob._row_space(M)
+        assert P.shape == (s, r)
+        assert np.allclose(P.T @ P, np.eye(r), atol=1e-13)
+        if 0 < r < s:
+            V = np.linalg.svd(M)[2][:r].T
+            assert np.max(np.abs(P @ P.T - V @ V.T)) < 1e-12

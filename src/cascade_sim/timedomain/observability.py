@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import linalg
 
 __all__ = ["basis_matrix", "lag_groups", "observed_basis", "observed_blocks", "project", "project_blocks",
            "times_basis"]
@@ -219,14 +220,27 @@ def _row_space(M: NDArray) -> NDArray | None:
     """An orthonormal basis (columns) of the row space of M (numerical rank as numpy's
     ``matrix_rank``: singular values above σ_max·max(shape)·ε), None for an empty M.
 
-    The SVD is taken of M's nonzero rows only (the same singular values and row space: a
-    zero row adds nothing), with the tolerance of M's full shape; a rotor's lag group is read
-    by 72 of 360 rows on the 36-blade benchmark."""
+    Taken of M's nonzero rows only (the same singular values and row space: a zero row adds
+    nothing), with the tolerance of M's full shape; a rotor's lag group is read by 72 of 360
+    rows on the 36-blade benchmark.  The rank from the singular values alone; the basis from a
+    column-pivoted QR of Mᵀ (half an SVD's cost), accepted when what it leaves out of M is
+    within the SVD's own bound √(min shape)·tol (measured 7e-16 of ‖M‖ against 2e-15 for the
+    SVD's basis on the benchmark's groups), else the right singular vectors.  A full rank
+    returns the identity (any basis of the whole space)."""
     if M.size == 0:
         return None
     rows = np.flatnonzero(np.any(M != 0, axis=1))
     if rows.size == 0:
         return np.zeros((M.shape[1], 0))
-    s, vh = np.linalg.svd(M[rows], full_matrices=False)[1:]
+    Mr = M[rows]
+    s = np.linalg.svd(Mr, compute_uv=False)
     tol = s[0] * max(M.shape) * np.finfo(float).eps if s.size else 0.0
-    return vh[:int(np.sum(s > tol))].T
+    r = int(np.sum(s > tol))
+    if r == M.shape[1]:
+        return np.eye(r)
+    if r == 0:
+        return np.zeros((M.shape[1], 0))
+    P = linalg.qr(Mr.T, mode="economic", pivoting=True, check_finite=False)[0][:, :r]
+    if np.linalg.norm(Mr - (Mr @ P) @ P.T) <= np.sqrt(min(Mr.shape)) * tol:
+        return np.ascontiguousarray(P)
+    return np.linalg.svd(Mr, full_matrices=False)[2][:r].T
