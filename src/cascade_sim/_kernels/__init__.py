@@ -25,7 +25,7 @@ from pathlib import Path
 from ..io_utils import atomic_path
 
 _SOURCES = ("march_kernels.c", "rub_kernels.c")
-CFLAGS = ("-std=c99", "-O3", "-fPIC", "-shared", "-Wall", "-Wextra")
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra")
 _state: dict = {"lib": None, "tried": False, "reason": "not built yet", "disabled": False}
 
 

@@ -77,8 +77,10 @@ void cs_scan(int n, int nblk, const int *off, const double *phi, const int *poff
  * other columns beside the states, e.g. the inputs of the feedthrough).  work: n doubles.
  */
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__) && !defined(__clang__)
-#define CS_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
+/* GCC: vectorised at -O3 (the library's -O2 vectorises only loops of known length; -O3 for
+ * the whole file made cs_scan 1.8x slower), one clone per vector width, picked at load */
+#define CS_CLONES __attribute__((optimize("O3"), target_clones("avx512f", "avx2", "default")))
+#else /* clang vectorises at -O2 */
 #define CS_CLONES
 #endif
 
