@@ -69,6 +69,9 @@ def _declare(lib: ctypes.CDLL) -> None:
     I = ctypes.c_int
     lib.cs_scan.restype = None
     lib.cs_scan.argtypes = [I, I, P, P, P, I, P, P, I, P, P]
+    if hasattr(lib, "cs_scan_modal"):
+        lib.cs_scan_modal.restype = None
+        lib.cs_scan_modal.argtypes = [I, I, P, I, P, P, I, P, P, I, P]
     if hasattr(lib, "cs_rub_run"):
         lib.cs_rub_run.restype = ctypes.c_int
         lib.cs_rub_run.argtypes = [P] * 25
