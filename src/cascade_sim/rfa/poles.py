@@ -827,6 +827,12 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         ζ_min: every pole Re a ≤ −ζ_min|a|.
     what : str
         Name in messages ("motion", "gust").
+    min_poles : int or array_like of int (N,)
+        The fewest poles of every wave, or of each (a pair (n, N − n) takes the larger of its
+        two): a wave whose floor is above the smallest is searched at the tolerance's order
+        first (the next wave's search starts from that order, so the other waves' fits do not
+        change) and then from its floor up, its cap raised to the floor if ``max_poles`` is
+        below it (:mod:`cascade_sim.cutoff_order`'s raised waves).
     check : array_like of bool (n_k,), optional
         The k at which the tolerance is checked (default all): e.g. a table's own points
         when the fit also sees points between them at a lower weight.
