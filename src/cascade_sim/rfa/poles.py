@@ -788,6 +788,19 @@ def _symmetrise(a: NDArray, coef: NDArray) -> NDArray:
     return coef
 
 
+def _wave_floors(min_poles, N: int, what: str) -> NDArray[np.int64]:
+    """The fewest poles of every wave (``fit_waves``' ``min_poles``): one integer for all, or
+    one per wave (N; a pair's floor is the larger of its two waves')."""
+    m = np.asarray(min_poles)
+    if m.ndim == 0:
+        m = np.full(N, m)
+    ok = m.shape == (N,) and np.issubdtype(m.dtype, np.integer) and np.all(m >= 1) and np.all(m <= 64)
+    if not ok:
+        raise FitError(f"the {what} fit's min_poles must be an integer in [1, 64] or {N} of them (one "
+                       f"per wave), got {min_poles!r}")
+    return m.astype(int)
+
+
 def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, proper: bool = False,
               tol: float = DEFAULT_TOL, max_poles: int = MAX_POLES, weights: ArrayLike | None = None,
               damping_floor: float = DAMPING_FLOOR, what: str = "motion", min_poles: int = 1,
@@ -814,6 +827,12 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         ζ_min: every pole Re a ≤ −ζ_min|a|.
     what : str
         Name in messages ("motion", "gust").
+    min_poles : int or array_like of int (N,)
+        The fewest poles of every wave, or of each (a pair (n, N − n) takes the larger of its
+        two): a wave whose floor is above the smallest is searched at the tolerance's order
+        first (the next wave's search starts from that order, so the other waves' fits do not
+        change) and then from its floor up, its cap raised to the floor if ``max_poles`` is
+        below it (:mod:`cascade_sim.cutoff_order`'s raised waves).
     check : array_like of bool (n_k,), optional
         The k at which the tolerance is checked (default all): e.g. a table's own points
         when the fit also sees points between them at a lower weight.
@@ -861,20 +880,37 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     guess = None
     mid, h = 0.5 * (k[1:] + k[:-1]), np.diff(k)
     spacing = lambda x: np.interp(x, mid, h)
+    floors = _wave_floors(min_poles, N, what)
+    base_floor = int(floors.min())
     for n in range(N // 2 + 1):
         p, H, s, w, self_conj, chk = _wave_problem(k, data, n, weights, check, scale_a)
         a0 = None if A0a is None else A0a[n].ravel()
         if self_conj and a0 is not None:
             a0 = a0.real.astype(complex)
         n_unk = (1 if a0 is None else 0) + npoly
-        top = min(max_poles, max(1, (n_pts - n_unk) // 2 - 1))
-        wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
-        got = _search_order(wave, min(min_poles, top), min_poles, guess)
-        if got is None or got[0] > tol:       # missed: again with every relocation run to its end
-            wave.give_up = None
-            again = _search_order(wave, min(min_poles, top), min_poles, guess)
-            if again is not None and (got is None or again[0] < got[0]):
-                got = again
+        lo_n = int(max(floors[n], floors[(-n) % N]))     # the pair's floor (both waves' fit)
+        raised = lo_n > base_floor
+        cap = max(1, (n_pts - n_unk) // 2 - 1)
+
+        def search(lo, top, g):
+            wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
+            got = _search_order(wave, min(lo, top), min(lo, top), g)
+            if got is None or got[0] > tol:       # missed: again with every relocation run to its end
+                wave.give_up = None
+                again = _search_order(wave, min(lo, top), min(lo, top), g)
+                if again is not None and (got is None or again[0] < got[0]):
+                    got = again
+            return got, top
+
+        if raised:
+            # the tolerance's order first, exactly as without the floor (the next wave's search
+            # starts from it: the other waves' fits stay bit for bit), then the floor's (its cap
+            # is at least the floor), from no guess
+            base, _ = search(base_floor, min(max_poles, cap), guess)
+            next_guess = None if base is None else base[1].size
+            got, top = search(lo_n, min(max(max_poles, lo_n), cap), None)
+        else:
+            got, top = search(lo_n, min(max_poles, cap), guess)
         if got is None or got[0] > tol:
             err = math.inf if got is None else got[0]
             beta = 360.0 * n / N
@@ -894,7 +930,7 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
                            "acoustic cut-on) or need a larger tol or max_poles")
         err, a, coef, nref = got
         reflected += nref
-        guess = a.size
+        guess = next_guess if raised else a.size
         M = a.size
         res_m = coef[:M].reshape(M, R, c)
         off = M

@@ -23,8 +23,16 @@ requested output observes are dropped (exact, on the sparsity of A), and for out
 the lag combinations nothing reads (:mod:`cascade_sim.timedomain.observability`); after
 it, from a zero start, the modal blocks no input reaches (to rounding, after rotating each
 repeated eigenvalue's blocks onto the inputs) are dropped too.  The scan runs in a
-compiled kernel fused with the input projection (:mod:`cascade_sim._kernels`, numpy fallback), and the requested outputs are formed
-per block of time by one real GEMM.  Python loops over blocks of time only.
+compiled kernel fused with the input projection (:mod:`cascade_sim._kernels`, numpy fallback;
+a modal form in the split layout ``cs_scan_modal`` vectorises over the modes: the first
+coordinates of the 2×2 blocks, their second ones, then the 1×1 blocks), and the requested
+outputs, with the feedthrough (the inputs kept beside the modes), are formed per block of time
+by one real GEMM, y = [CW D]·[r; u].  Python loops over blocks of time only.
+
+Set-up cost (issue 26): one eigen-decomposition (LAPACK ``dgeev``) of what remains after the
+pruning is the floor; around it the pruning works on a sparsity graph kept per marcher, the
+observability projection in pieces (T never formed), the step factors in closed form for all
+blocks at once.
 """
 
 from __future__ import annotations
@@ -43,7 +51,7 @@ from ..discrete import HOLDS, discretize, holds, phi_factors  # discretize: also
 from ..errors import MarchError
 from ..io_utils import atomic_path, write_atomic
 from . import blockdiag as bd
-from .observability import lag_groups, observed_basis, project
+from .observability import lag_groups, observed_blocks, project_blocks, times_basis
 
 
 
@@ -149,28 +157,59 @@ def _check_grid(T: ArrayLike) -> tuple[NDArray, float]:
     return T, float(dt)
 
 
-def structural_keep(A: NDArray, sources: NDArray, observed: NDArray | None) -> NDArray:
+#: systems up to this many states keep their sparsity graph dense (float32: exact counts below
+#: 2²⁴; a 648-state rotor's graph, 1.7 MB, is built ~10× faster than a CSR matrix), larger sparse
+DENSE_GRAPH_MAX = 2048
+
+
+def sparsity_graph(A: NDArray) -> tuple:
+    """The graph of :func:`structural_keep` (j → i when A_ij ≠ 0) and its transpose.
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+
+    Returns
+    -------
+    (G, Gᵀ)
+        Matrices with (G @ f) > 0 exactly where a state with f > 0 reaches, G_ij = [A_ij ≠ 0]
+        (dense float32 up to :data:`DENSE_GRAPH_MAX` states, else CSR).
+    """
+    if A.shape[0] <= DENSE_GRAPH_MAX:
+        G = (A != 0).astype(np.float32)
+        return G, G.T
+    from scipy import sparse
+
+    G = sparse.csr_matrix((A != 0).astype(np.float32))
+    return G, G.T.tocsr()
+
+
+def structural_keep(A: NDArray, sources: NDArray, observed: NDArray | None, graph: tuple | None = None) -> NDArray:
     """States that matter exactly: reachable from ``sources`` (boolean, states driven by an
     active input or a nonzero initial value) through the sparsity graph of A (j → i when
     A_ij ≠ 0), and, if ``observed`` is given, from which an observed state is reachable.
 
     States outside stay identically zero (unreachable) or never reach an output
-    (unobservable): dropping them is exact, not a truncation.
+    (unobservable): dropping them is exact, not a truncation.  ``graph``: A's
+    :func:`sparsity_graph`, if already built.
     """
-    from scipy import sparse
-
-    G = sparse.csr_matrix(A != 0)
+    G, GT = sparsity_graph(A) if graph is None else graph
     keep = _closure(G, sources)
     if observed is not None:
-        keep &= _closure(G.T.tocsr(), observed)
+        keep &= _closure(GT, observed)
     return keep
+
+
+def _sub(M: NDArray, rows: NDArray, cols: NDArray) -> NDArray:
+    """M[np.ix_(rows, cols)], by two takes (~5× cheaper for a 432 × 432 block of 648 × 648)."""
+    return M.take(rows, axis=0).take(cols, axis=1)
 
 
 def _closure(G, start: NDArray) -> NDArray:
     reach = start.copy()
     frontier = start.copy()
     while frontier.any():
-        new = (G @ frontier.astype(np.int8)) != 0
+        new = (G @ frontier.astype(np.float32)) > 0
         frontier = new & ~reach
         reach |= new
     return reach
@@ -259,6 +298,8 @@ class LinearMarcher:
         self.holds = holds(hold, self.B.shape[1])
         self._plans: dict = {}
         self._groups: dict = {}  # observability.lag_groups per structurally kept set
+        self._graph = None  # sparsity_graph(A), built at the first prepare
+        self._keeps: dict = {}  # structural_keep per (sources, observed)
         self.path = "modal"
         self.reason = ""
         self.marched = 0
@@ -277,18 +318,20 @@ class LinearMarcher:
             return plan
 
         idx = np.flatnonzero(keep)
-        Ak, Bk = self.A[np.ix_(idx, idx)], self.B[np.ix_(idx, active)]
-        # outputs only: the unobserved combinations of lag groups are removed exactly (x = T x_r)
-        T = None
+        Ak, Bk = _sub(self.A, idx, idx), _sub(self.B, idx, active)
+        # outputs only: the unobserved combinations of lag groups are removed exactly (x = T x_r,
+        # T kept in pieces: observability.observed_blocks)
+        tb = None
         if outputs is not None and idx.size:
             groups = self._groups.get(keep.tobytes())
             if groups is None:
                 groups = self._groups[keep.tobytes()] = lag_groups(Ak)
                 while len(self._groups) > 8:
                     self._groups.pop(next(iter(self._groups)))
-            T = observed_basis(Ak, self.C[np.ix_(outputs, idx)], groups) if groups else None
-        if T is not None:
-            Ak, Bk = project(Ak, T), T.T @ Bk
+            tb = observed_blocks(Ak, _sub(self.C, outputs, idx), groups) if groups else None
+        if tb is not None:
+            Ak, Bk = project_blocks(Ak, Bk, tb)
+            Ak = np.ascontiguousarray(Ak)
         form = block_form(Ak, self.max_condition) if idx.size else None
         if form is None:
             plan = {"idx": idx, "form": None}
@@ -303,19 +346,27 @@ class LinearMarcher:
             else:
                 blocks = np.arange(form.sizes.size)
             sub = bd.sub_form(full, blocks)
-            cols = np.concatenate([np.arange(full.off[j], full.off[j + 1]) for j in blocks]) if blocks.size \
-                else np.zeros(0, dtype=int)
+            cols = bd.block_columns(full.off, blocks)
             Bt = Bt[cols]
-            Phi, F0, F1 = bd.step_factors(sub, self.dt)
-            G0 = bd.block_apply(sub.off, F0, Bt)
-            G1 = bd.block_apply(sub.off, F1, Bt)
-            G1[:, self.holds[active] == "zoh"] = 0.0
-            phi, poff = bd.pack_blocks(sub.off, Phi)
-            Wc = full.W[:, cols] if T is None else T @ full.W[:, cols]
-            plan = {"idx": idx, "form": form, "cols": cols, "W": np.ascontiguousarray(Wc), "T": T,
-                    "x0_zero": x0_zero,
+            zoh = self.holds[active] == "zoh"
+            phi, poff, G0, G1, Phi = bd.step_inputs(sub, self.dt, Bt, zoh)
+            G = np.hstack([G0, G1])
+            split = None
+            if form.kind == "modal":
+                # the split layout of the modal kernel (cs_scan_modal): the first coordinates of the
+                # 2×2 blocks, their second ones, then the 1×1 blocks; cols, W and G in that order
+                two = sub.sizes == 2
+                s0, p2 = sub.off[:-1], poff[two]
+                order = np.concatenate([s0[two], s0[two] + 1, s0[~two]])
+                phis = np.concatenate([phi[p2], phi[p2 + 1], phi[p2 + 2], phi[p2 + 3], phi[poff[~two]]])
+                cols, G = cols[order], G[order]
+                split = {"n2": int(np.sum(two)), "n1": int(np.sum(~two)), "phi": np.ascontiguousarray(phis),
+                         "order": order, "inv": np.argsort(order), "Gc": np.ascontiguousarray(G.T)}
+            # W in the reduced coordinates; C·T·W per output set in run (T never formed)
+            plan = {"idx": idx, "form": form, "cols": cols, "W": full.W.take(cols, axis=1),
+                    "T": tb, "x0_zero": x0_zero, "split": split,
                     "Phi": Phi, "phi": phi, "poff": poff, "off": sub.off,
-                    "G": np.ascontiguousarray(np.hstack([G0, G1])), "off32": sub.off.astype(np.int32)}
+                    "G": np.ascontiguousarray(G), "off32": sub.off.astype(np.int32)}
         self._plans[key] = plan
         if len(self._plans) > 16:
             self._plans.pop(next(iter(self._plans)))
@@ -331,7 +382,15 @@ class LinearMarcher:
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
         sources = np.any(self.B[:, active] != 0, axis=1) | (x0 != 0)
         observed = None if return_states else np.any(self.C[out_idx] != 0, axis=0)
-        keep = structural_keep(self.A, sources, observed) if n else np.zeros(0, dtype=bool)
+        kkey = (sources.tobytes(), None if observed is None else observed.tobytes())
+        keep = self._keeps.get(kkey)
+        if keep is None:
+            if n and self._graph is None:
+                self._graph = sparsity_graph(self.A)
+            keep = structural_keep(self.A, sources, observed, self._graph) if n else np.zeros(0, dtype=bool)
+            self._keeps[kkey] = keep
+            while len(self._keeps) > 16:
+                self._keeps.pop(next(iter(self._keeps)))
         return self._plan(keep, active, not np.any(x0[keep] != 0), None if return_states else out_idx)
 
     # ------------------------------------------------------------------ run
@@ -369,13 +428,14 @@ class LinearMarcher:
             cws = plan.setdefault("CW", {})  # C W per requested output set (an n_req × n × n GEMM)
             CW = cws.get(out_idx.tobytes())
             if CW is None:
-                CW = cws[out_idx.tobytes()] = self.C[np.ix_(out_idx, idx)] @ Wk
+                Ck = _sub(self.C, out_idx, idx)
+                CW = cws[out_idx.tobytes()] = (Ck if plan["T"] is None else times_basis(Ck, plan["T"])) @ Wk
                 while len(cws) > 4:
                     cws.pop(next(iter(cws)))
             if plan["x0_zero"]:
                 r = np.zeros(nk)
             else:
-                xk = x0[idx] if plan["T"] is None else plan["T"].T @ x0[idx]
+                xk = x0[idx] if plan["T"] is None else times_basis(x0[idx][None, :], plan["T"])[0]
                 r = np.ascontiguousarray(form.coords(xk[:, None])[cols, 0])
             Ua = U[active]
             Vt = np.empty((nt - 1, 2 * active.size))  # time-major [u_k, u_{k+1} - u_k]
@@ -389,40 +449,64 @@ class LinearMarcher:
             Yt[0] = CW @ r
             CWt = np.ascontiguousarray(CW.T)
             # the feedthrough D u, added block by block while the block is in cache (time-major)
-            Dt = self.D[np.ix_(out_idx, active)].T if active.size else None
+            Dt = _sub(self.D, out_idx, active).T if active.size else None
             Ut = np.ascontiguousarray(Ua.T) if Dt is not None and np.any(Dt) else None
             if Ut is not None:
                 Yt[0] += Ut[0] @ Dt
             if return_states:
                 X[idx, 0] = Wk @ r
-            Rbuf = np.empty((min(block, nt - 1), nk)) if lib is not None else None  # reused: no page faults
+            split = plan["split"] if lib is not None else None
+            # the modal kernel keeps the inputs of the feedthrough beside the states in its buffer,
+            # so that one GEMM forms y = CW r + D u per block of time
+            aug = split is not None and Ut is not None
+            Rbuf = np.empty((min(block, nt - 1), nk + (active.size if aug else 0))) if lib is not None else None
+            if aug:
+                CWt = np.ascontiguousarray(np.vstack([CWt, Dt]))
             if lib is not None:  # the pointers of the fixed arrays, once (ctypes' .data costs ~10 µs)
                 P = _kernels.ptr
-                fixed = (nk, len(plan["Phi"]), P(plan["off32"]), P(plan["phi"]), P(plan["poff"]))
                 p_r, p_R, p_G, p_V = P(r), P(Rbuf), P(G), P(Vt)
                 row_v = Vt.strides[0]
+                if split is not None:  # the modal kernel, vectorised over the modes (split layout)
+                    work = np.empty(nk)
+                    fixed = (split["n2"], split["n1"], P(split["phi"]))
+                    tail = (p_r, p_R, Rbuf.shape[1], P(work))
+                    p_G = P(split["Gc"])
+                else:
+                    fixed = (nk, len(plan["Phi"]), P(plan["off32"]), P(plan["phi"]), P(plan["poff"]))
             for k0 in range(0, nt - 1, block):
                 k1 = min(k0 + block, nt - 1)
                 s = k1 - k0
                 if lib is not None:
                     R = Rbuf[:s]
-                    if fused:  # Vt is C-contiguous: block k0's rows start k0 rows in
+                    if split is not None and fused:  # Vt is C-contiguous: block k0's rows start k0 rows in
+                        lib.cs_scan_modal(*fixed, G.shape[1], p_G, p_V + k0 * row_v, s, *tail)
+                    elif split is not None:
+                        Wb = np.ascontiguousarray(Vt[k0:k1] @ G.T)
+                        lib.cs_scan_modal(*fixed, 0, None, P(Wb), s, *tail)
+                    elif fused:
                         lib.cs_scan(*fixed, G.shape[1], p_G, p_V + k0 * row_v, s, p_r, p_R)
                     else:
                         Wb = np.ascontiguousarray(Vt[k0:k1] @ G.T)
                         lib.cs_scan(*fixed, 0, None, P(Wb), s, p_r, p_R)
+                elif plan["split"] is not None:  # the block scan in block order, back to the split layout
+                    sp = plan["split"]
+                    R = bd.scan_numpy(plan["off"], plan["Phi"], (Vt[k0:k1] @ G.T)[:, sp["inv"]], r[sp["inv"]])
+                    R = R[:, sp["order"]]
+                    r = R[-1].copy()
                 else:
                     R = bd.scan_numpy(plan["off"], plan["Phi"], Vt[k0:k1] @ G.T, r)
                     r = R[-1].copy()
                 Yb = Yt[k0 + 1:k1 + 1]
+                if aug:
+                    R[:, nk:] = Ut[k0 + 1:k1 + 1]
                 np.matmul(R, CWt, out=Yb)  # one real GEMM per block of time
-                if Ut is not None:
+                if Ut is not None and not aug:
                     Yb += Ut[k0 + 1:k1 + 1] @ Dt
                 if return_states:
-                    X[idx, k0 + 1:k1 + 1] = Wk @ R.T
+                    X[idx, k0 + 1:k1 + 1] = Wk @ R[:, :nk].T
             return Yt.T, X
         if active.size:
-            Dt = self.D[np.ix_(out_idx, active)].T
+            Dt = _sub(self.D, out_idx, active).T
             if np.any(Dt):
                 Yt += U[active].T @ Dt  # time-major, contiguous
         return Yt.T, X
