@@ -106,6 +106,13 @@ class FitGrid:
         The branch points k_c the refinement is graded towards.
     refine_step : float
         The refinement's h (:func:`refine_grid`), 0 without refinement.
+    branch_waves : tuple of tuple of int
+        Per branch point, the waves whose branch point it is.
+    wave_valid : ndarray of bool (len(k), N) or None
+        Per point and wave, whether the source gave that wave there (:func:`evaluate_on_grid`
+        with per-wave data); None: every wave at every point.
+    wave_dropped : tuple of (int, float)
+        The (wave, k) refused at the points kept for the other waves.
     """
 
     k: NDArray[np.float64]
@@ -116,6 +123,9 @@ class FitGrid:
     refinement: tuple = ()
     branch_points: tuple = ()
     refine_step: float = 0.0
+    branch_waves: tuple = ()
+    wave_valid: NDArray | None = None
+    wave_dropped: tuple = ()
 
     @property
     def k_source(self) -> NDArray[np.float64]:
@@ -328,7 +338,7 @@ def refinement_sides(k: NDArray, branch_points) -> list[list[int]]:
     return [groups[key] for key in sorted(groups)]
 
 
-def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
+def evaluate_on_grid(evaluate, grid: FitGrid, partial=None) -> tuple[FitGrid, NDArray]:
     """The data ``evaluate(k)`` at ``grid.k_source``, leaving out the points an operator refuses.
 
     The base grid in one call; when it raises :class:`AeroError` (a point near an operator's
@@ -346,11 +356,22 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     and those not asked are left out of the grid and listed in ``dropped`` (module docstring).
     A table's grid is never thinned (its error propagates).
 
+    **Per-wave data** (``partial``): an operator that solves its travelling waves independently
+    (the supersonic cascade, ``k2l_masked``) refuses a whole k when the image sum of *one* wave
+    misses its tolerance; ``partial(k)`` then gives the waves that passed, and the point is kept
+    for those (``FitGrid.wave_valid``; the others listed in ``wave_dropped``).  A refinement
+    point counts as accepted on its walk towards a branch point when one of the waves whose
+    branch point it is (``grid.branch_waves``) passed there (the walk and the bisection stop
+    where those waves refuse, not where another wave does).  The limits below then hold per wave.
+
     Parameters
     ----------
     evaluate : callable
         k (n_k,) → data (n_k, ...).
     grid : FitGrid
+    partial : callable, optional
+        k (float) → (row, valid) after ``evaluate`` refused that single k: the data row
+        (zero where refused) and a bool per wave (N,), or None (nothing passed).
 
     Returns
     -------
@@ -363,37 +384,82 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
     ------
     FitError
         When fewer than 4 points remain or more than a quarter of the base grid's points (those
-        not in ``grid.refinement``) is refused.
+        not in ``grid.refinement``) is refused (of any wave, with ``partial``).
     """
     ks = grid.k_source
     if grid.finite:                                         # a table: its error propagates
         return grid, evaluate(ks)
+    kc_all = np.asarray(grid.branch_points, float)
+    owners = grid.branch_waves if len(grid.branch_waves) == kc_all.size else ()
+    masks: dict = {}                                        # k -> per-wave validity of a partial point
+
+    def rescue(kk):
+        """The partial row of a refused k (or None); with its mask remembered."""
+        got = partial(kk) if partial is not None else None
+        if got is None or not np.any(got[1]):
+            return None
+        masks[float(kk)] = np.asarray(got[1], bool)
+        return np.asarray(got[0])[None]
+
+    def walk_ok(kk):
+        """Whether a partial point serves its nearest branch point's waves."""
+        v = masks[float(kk)]
+        if not owners or kc_all.size == 0:
+            return True
+        own = list(owners[int(np.argmin(np.abs(kc_all - kk)))])
+        return bool(np.any(v[own])) if own else True
+
+    def ask(kk):
+        """(accepted for the walk, (k, rows) or None, refused list) of one point."""
+        got = evaluate_points(evaluate, np.array([kk]))
+        if got[0].size:
+            return True, got[:2], []
+        row = rescue(kk)
+        if row is None:
+            return False, None, got[2]
+        return walk_ok(kk), (np.array([kk]), row), []
+
     extra = np.isin(ks, np.asarray(grid.refinement, dtype=float))
     keep, rows, refused = evaluate_points(evaluate, ks[~extra])
+    parts: list = []
+    if partial is not None and refused:
+        still = []
+        for r, why in refused:
+            row = rescue(r)
+            if row is None:
+                still.append((r, why))
+            else:
+                parts.append((np.array([r]), row))
+        refused = still
     bisected: list = []
+
+    def bisect(good, bad, out):
+        for _ in range(BISECT_STEPS):
+            m = 0.5 * (good + bad)
+            ok, got_m, ref = ask(m)
+            if got_m is not None:
+                parts.append(got_m)
+                bisected.append(m)
+            out += ref
+            if ok:
+                good = m
+            else:
+                bad = m
+
     if extra.any():
-        kx, parts, refused_extra = ks[extra], [], []
+        kx, refused_extra = ks[extra], []
         for side in refinement_sides(kx, grid.branch_points):      # outermost first
             for j, i in enumerate(side):
-                got_i = evaluate_points(evaluate, kx[i:i + 1])
-                if got_i[0].size:
+                ok, got_i, ref = ask(float(kx[i]))
+                if got_i is not None:
                     parts.append(got_i)
+                if ok:
                     continue
-                refused_extra += got_i[2] + [(float(kx[m]), "inside a refused point") for m in side[j + 1:]]
+                refused_extra += ref + [(float(kx[m]), "inside a refused point") for m in side[j + 1:]]
                 # the refusal's edge, by bisection towards the last accepted point outside it
                 outer = float(kx[side[j - 1]]) if j else _outer_neighbour(keep, float(kx[i]), grid.branch_points)
                 if outer is not None:
-                    good, bad = outer, float(kx[i])
-                    for _ in range(BISECT_STEPS):
-                        m = 0.5 * (good + bad)
-                        got_m = evaluate_points(evaluate, np.array([m]))
-                        if got_m[0].size:
-                            parts.append(got_m)
-                            bisected.append(m)
-                            good = m
-                        else:
-                            refused_extra += got_m[2]
-                            bad = m
+                    bisect(outer, float(kx[i]), refused_extra)
                 break                                   # the points nearer the branch point: not asked
         # the edges of the refusals of base points (a refusal there takes a whole k away from every
         # wave: the supersonic cascade's image sum of one wave short of its tol over k 1.45-1.5),
@@ -401,42 +467,53 @@ def evaluate_on_grid(evaluate, grid: FitGrid) -> tuple[FitGrid, NDArray]:
         acc = np.sort(np.concatenate([keep] + [p[0] for p in parts]))
         for r, _ in refused:
             for nb in (acc[acc < r][-1:], acc[acc > r][:1]):
-                if not nb.size:
-                    continue
-                good, bad = float(nb[0]), r
-                for _ in range(BISECT_STEPS):
-                    m = 0.5 * (good + bad)
-                    got_m = evaluate_points(evaluate, np.array([m]))
-                    if got_m[0].size:
-                        parts.append(got_m)
-                        bisected.append(m)
-                        good = m
-                    else:
-                        refused_extra += got_m[2]
-                        bad = m
-        got = parts
-        if got:
-            k_all = np.concatenate([keep] + [p[0] for p in got])
-            order = np.argsort(k_all, kind="stable")
-            rows = np.concatenate([rows.reshape((keep.size,) + got[0][1].shape[1:])] + [p[1] for p in got])[order]
-            keep = k_all[order]
+                if nb.size:
+                    bisect(float(nb[0]), r, refused_extra)
     else:
         refused_extra = []
-    if not refused and not refused_extra:
+    if parts:
+        k_all = np.concatenate([keep] + [p[0] for p in parts])
+        order = np.argsort(k_all, kind="stable")
+        rows = np.concatenate([rows.reshape((keep.size,) + parts[0][1].shape[1:])] + [p[1] for p in parts])[order]
+        keep = k_all[order]
+    if not refused and not refused_extra and not masks:
         return grid, rows
     base_refused = [kk for kk, _ in refused]
     refused = sorted(base_refused + [kk for kk, _ in refused_extra])
     n_base = int((~extra).sum())
-    if len(keep) < 4 or len(base_refused) > 0.25 * n_base:
+    valid = None
+    if masks:
+        n_w = len(next(iter(masks.values())))
+        valid = np.ones((keep.size, n_w), bool)
+        for j, kk in enumerate(keep):
+            if float(kk) in masks:
+                valid[j] = masks[float(kk)]
+        base_k = ks[~extra]
+        in_base = np.isin(keep, base_k)
+        # per wave: the base points it lacks (refused for every wave, or for it alone)
+        lack = len(base_refused) + np.sum(~valid[in_base], axis=0)
+        n_ok = np.sum(valid, axis=0)
+    else:
+        lack = np.full(1, len(base_refused))
+        n_ok = np.full(1, len(keep))
+    if np.any(n_ok < 4) or np.any(lack > 0.25 * n_base):
+        w = int(np.argmax(lack)) if np.any(lack > 0.25 * n_base) else int(np.argmin(n_ok))
+        wave = f" (wave n = {w})" if masks else ""
         raise FitError(f"the operator refuses {len(refused)} of the {ks.size} fit points (k = "
                        f"{', '.join(f'{x:.4g}' for x in refused[:8])}{' ...' if len(refused) > 8 else ''}; "
-                       f"{len(base_refused)} of the {n_base} base points): "
+                       f"{int(lack[w])} of the {n_base} base points{wave}): "
                        "give the fit's k points (k) away from its singularities")
     head = grid.k[:grid.k.size - ks.size]                   # the k = 0 anchor, when there is one
+    wave_dropped = ()
+    if valid is not None:
+        valid = np.concatenate([np.ones((head.size, valid.shape[1]), bool), valid])
+        ij = np.argwhere(~valid)
+        wave_dropped = tuple((int(n), float(np.concatenate([head, keep])[i])) for i, n in ij)
     new = FitGrid(k=np.concatenate([head, keep]), steady=grid.steady, finite=grid.finite,
                   refined=grid.refined, dropped=tuple(grid.dropped) + tuple(refused),
                   refinement=tuple(sorted(grid.refinement + tuple(bisected))), branch_points=grid.branch_points,
-                  refine_step=grid.refine_step)
+                  refine_step=grid.refine_step, branch_waves=grid.branch_waves, wave_valid=valid,
+                  wave_dropped=tuple(grid.wave_dropped) + wave_dropped)
     return new, rows
 
 
@@ -496,10 +573,11 @@ def fit_grid(source, k_max: float, *, explicit: bool = False, n: int = 41,
         if beta is not None and offsets is not None:
             h = km / (REFINE_BASE_POINTS - 1) if refine_step is None else float(refine_step)
             k = refine_grid(k, source, np.asarray(beta, float), km, h, offsets)
-            kc = np.unique(np.concatenate([np.asarray(x, float) for x in source.branch_points(beta, km)]
-                                          + [np.zeros(0)]))
+            per_wave = [np.asarray(x, float) for x in source.branch_points(beta, km)]
+            kc = np.unique(np.concatenate(per_wave + [np.zeros(0)]))
             kw = {"refinement": tuple(float(x) for x in np.setdiff1d(k, base)),
-                  "branch_points": tuple(float(x) for x in kc), "refine_step": h}
+                  "branch_points": tuple(float(x) for x in kc), "refine_step": h,
+                  "branch_waves": tuple(tuple(n for n, x in enumerate(per_wave) if np.any(x == c)) for c in kc)}
         refined = len(kw.get("refinement", ()))
         if not getattr(source, "steady_singular", False) or k[0] > 0:
             return FitGrid(k=k, steady="source", refined=refined, **kw)

@@ -419,6 +419,29 @@ class Rotor:
         cols = list(self.dof_indices) + [2]
         return q[:, :, :, cols].transpose(1, 0, 2, 3)
 
+    def aero_rows_masked(self, source, k: ArrayLike, leading_edge_gust: bool = False
+                         ) -> tuple[NDArray[np.complex128], NDArray[np.bool_]] | None:
+        """:meth:`aero_rows` with the (k, wave) the source refuses masked instead of raised, or
+        None when the source cannot (``k2l_masked``, a section operator on a section blade:
+        the supersonic cascade).
+
+        Returns
+        -------
+        rows : ndarray (n_k, N, R, d + 1)
+            Zero where refused.
+        valid : ndarray of bool (n_k, N)
+        """
+        if not hasattr(source, "k2l_masked") or hasattr(source, "k2q") or self.blade.kind != "section":
+            return None
+        k = np.atleast_1d(np.asarray(k, dtype=float))
+        check_coefficient_grid(self.n_blades, k.size, self.n_dof, 1)
+        q, valid = source.k2l_masked(interblade_phases(self.n_blades), k)   # (N, n_k, 2, 3), (N, n_k)
+        q = q * FORCE_SIGN[None, None, :, None]
+        if leading_edge_gust and getattr(source, "gust_reference", "midchord") == "midchord":
+            q[..., 2] *= np.exp(-1j * k)[None, :, None]
+        cols = list(self.dof_indices) + [2]
+        return q[:, :, :, cols].transpose(1, 0, 2, 3), valid.T
+
     def aero_k2l_pairs(self, source: AeroSource, wave: ArrayLike, k: ArrayLike) -> NDArray | None:
         """k²A(β_n, k) of :meth:`aero_k2l` at the pairs (wave n_j, k_j) only, (n_pairs, d, d), or
         None when the source cannot evaluate single pairs (``k2l_pairs``, section blades only)."""

@@ -312,8 +312,11 @@ def steady_trends(motion, gust, mgrid: FitGrid, ggrid: FitGrid) -> dict:
     """
     trend = {}
     for part, f, g in (("motion", motion, mgrid), ("gust", gust, ggrid)):
-        trend[part] = fitdata.trend_distance(f.evaluate(np.zeros(1))[0], g.k_source,
-                                             f.data[f.k.size - g.k_source.size:])
+        d = f.data[f.k.size - g.k_source.size:]
+        sel = slice(None)
+        if getattr(g, "wave_valid", None) is not None:     # the k that hold every wave
+            sel = g.wave_valid[g.k.size - g.k_source.size:].all(axis=1)
+        trend[part] = fitdata.trend_distance(f.evaluate(np.zeros(1))[0], g.k_source[sel], d[sel])
     return trend
 
 

@@ -99,6 +99,7 @@ class WaveRotorFit(RotorFit):
                 "states_per_blade": int(f.n_states),
                 "k_refined": int(g.refined) if g else 0,
                 "k_refused": [float(x) for x in g.dropped] if g else [],
+                "k_refused_waves": [[int(n), float(x)] for n, x in g.wave_dropped] if g else [],
                 "waves": f.report()}
             if "cutoff" in f.info:
                 out[part]["cutoff"] = f.info["cutoff"]
@@ -128,10 +129,23 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
     (:func:`cascade_sim.fitdata.evaluate_on_grid`)."""
     parts = source.station_parts() if hasattr(source, "station_parts") and _compressible(source) else [source]
     memo = {} if memo is None else memo
+    # an operator whose waves are solved independently gives each wave that passed (per-wave data)
+    masked = (len(parts) == 1 and hasattr(source, "k2l_masked") and not hasattr(source, "k2q")
+              and rotor.blade.kind == "section")                  # Rotor.aero_rows_masked's sources
 
     def data(k):
         new = [float(x) for x in k if float(x) not in memo]
-        if new:
+        if new and masked:
+            with warnings.catch_warnings():       # the refinement points lie near cut-ons on purpose
+                warnings.filterwarnings("ignore", message=".*acoustic resonance")
+                rows, ok = rotor.aero_rows_masked(source, np.asarray(new), leading_edge_gust=True)
+            if not np.all(np.isfinite(rows)):
+                raise FitError("the aerodynamic coefficients contain NaN or inf")
+            for kk, row, v in zip(new, rows, ok):
+                memo[kk] = row[None] if v.all() else (row[None], v, AeroError(
+                    f"the operator refuses waves {np.flatnonzero(~v).tolist()} at k = {kk:g}: image sum "
+                    "short of its tolerance or an acoustic resonance"))
+        elif new:
             try:
                 with warnings.catch_warnings():   # the refinement points lie near cut-ons on purpose
                     warnings.filterwarnings("ignore", message=".*acoustic resonance")
@@ -143,12 +157,17 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
             # rows: (n_new, S, N, R, d + 1)
             memo.update(zip(new, rows))
         got = [memo[float(x)] for x in k]
-        refused = next((g for g in got if isinstance(g, AeroError)), None)
+        refused = next((g if isinstance(g, AeroError) else g[2] for g in got
+                        if isinstance(g, (AeroError, tuple))), None)
         if refused is not None:
             raise refused
         return np.stack(got)[..., cols]                                    # (n_k, S, N, R, c)
 
-    grid, qk = fitdata.evaluate_on_grid(data, grid)
+    def partial(kk):
+        got = memo.get(float(kk))
+        return (got[0][..., cols], got[1]) if isinstance(got, tuple) else None
+
+    grid, qk = fitdata.evaluate_on_grid(data, grid, partial=partial if masked else None)
     qs = np.swapaxes(qk, 0, 1)                                             # (S, n_k, N, R, c)
     args = (grid, proper, exact_k0, zero_cols, noise, what, max_poles, damping_floor, weights)
     if len(parts) > 1:
@@ -165,20 +184,28 @@ def _fit_data(q, tol, grid, proper, exact_k0, zero_cols, noise, what, max_poles,
     """The per-wave fit of the data q (n_k, N, R, c) at ``grid.k_source``, anchored at k = 0 as
     the grid asks (module docstring); ``scale``: the error scale, ``min_poles``: the fewest
     poles per wave (``fit_waves``)."""
+    valid = grid.wave_valid                           # per (k, wave), or None (every wave everywhere)
+    whole = None if valid is None else valid[grid.k.size - grid.k_source.size:].all(axis=1)
+
     def fit(k, data, a0):
         w = weights if weights is not None else noise_weights(k, data, noise)
+        v = None if valid is None else valid[valid.shape[0] - k.size:]
         return rfa_poles.fit_waves(k, data, A0=a0, proper=proper, tol=tol, max_poles=max_poles, weights=w,
-                                   damping_floor=damping_floor, what=what, scale=scale, min_poles=min_poles)
+                                   damping_floor=damping_floor, what=what, scale=scale, min_poles=min_poles,
+                                   valid=v)
 
     if grid.steady in ("extrapolated", "continued"):
         if grid.steady == "extrapolated":
-            q0 = fitdata.steady_trend(grid.k_source, q)
+            sel = slice(None) if whole is None else whole        # the k that hold every wave
+            q0 = fitdata.steady_trend(grid.k_source[sel], q[sel])
         else:
             q0 = None
             if weights is None and not noise:        # an interpolant would follow the noise
                 # on the base grid: an interpolant of the lowest points does not follow the
                 # square-root corners the refinement points resolve (fitdata.refine_grid)
                 base = ~np.isin(grid.k_source, np.asarray(grid.refinement, dtype=float))
+                if whole is not None:
+                    base &= whole
                 q0 = continuation_at_zero(grid.k_source[base], q[base], tol)
             if q0 is None:                            # the order search's own continuation
                 q0 = fit(grid.k_source, q, None).evaluate(np.zeros(1))[0]
@@ -244,7 +271,7 @@ def _sum_wave_fits(fits: list, tol: float) -> rfa_poles.WaveFit:
         k=fits[0].k, data=np.sum([f.data for f in fits], axis=0), A0=np.sum([f.A0 for f in fits], axis=0),
         A1=np.sum([f.A1 for f in fits], axis=0), A2=np.sum([f.A2 for f in fits], axis=0), poles=poles,
         residues=residues, proper=fits[0].proper, tol=tol, reflected=int(sum(f.reflected for f in fits)),
-        weights=fits[0].weights, info=dict(fits[0].info), check=fits[0].check)
+        weights=fits[0].weights, info=dict(fits[0].info), check=fits[0].check, valid=fits[0].valid)
 
 
 #: between a table's points the fit may depart from the table's spline by this many tol

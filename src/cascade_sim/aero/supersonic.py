@@ -530,6 +530,45 @@ class SupersonicCascade(AeroSource):
         self._check_result(out, e, lambda i: (beta[i[0]], k[i[0]]))
         return out
 
+    def k2l_masked(self, beta: ArrayLike, k: ArrayLike) -> tuple[NDArray[np.complex128], NDArray[np.bool_]]:
+        r"""Q = k²ℓ(β, k) of :meth:`k2l` with the (β, k) it refuses masked instead of raised.
+
+        :meth:`k2l` refuses a whole call when one (β, k) misses (an image sum above ``tol``, an
+        acoustic resonance, the unique-incidence point); the phases are solved independently
+        (per k the image kernels shared by every β, one system per β), so the others' values
+        are those :meth:`k2l` gives for them alone.  Here each k is solved for all its phases
+        in one batch; a resonance (raised before any solve) is then sought phase by phase.
+
+        Returns
+        -------
+        q : ndarray (n_beta, n_k, 2, 3)
+            Zero where refused.
+        valid : ndarray of bool (n_beta, n_k)
+            The (β, k) whose image sum met ``tol`` (finite, no resonance).
+        """
+        beta = as_beta(beta)
+        k = as_k(k)
+        bm = self._reduce_beta(beta)
+        out = np.zeros((beta.size, k.size, 2, 3), dtype=complex)
+        valid = np.zeros((beta.size, k.size), dtype=bool)
+        for j, kk in enumerate(k):
+            try:
+                groups = [np.arange(beta.size)]
+                q, err = self._batch([float(kk)], [bm], [beta])
+            except AeroError:                                # a resonance at some β: phase by phase
+                groups, q, err = [], [], []
+                for i in range(beta.size):
+                    try:
+                        qi, ei = self._batch([float(kk)], [bm[i:i + 1]], [beta[i:i + 1]])
+                    except AeroError:
+                        continue
+                    groups.append(np.array([i])); q += qi; err += ei
+            for g, qi, ei in zip(groups, q, err):
+                ok = (ei <= self.tol) & np.all(np.isfinite(qi.reshape(g.size, -1)), axis=1)
+                out[g[ok], j] = qi[ok]
+                valid[g[ok], j] = True
+        return out, valid
+
     @staticmethod
     def _reduce_beta(beta: NDArray) -> NDArray:
         bm = np.mod(beta, _TWO_PI)

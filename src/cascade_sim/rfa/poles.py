@@ -138,6 +138,9 @@ class WaveFit:
         Per-k least-squares weights (noise), None for uniform.
     method : str
         ``"poles"``.
+    valid : ndarray of bool (n_k, N) or None
+        Per k and wave, whether the data hold that wave there (an operator that refused one
+        wave at a k gives the others: :func:`fit_waves`); None: every wave at every k.
     """
 
     k: NDArray
@@ -155,6 +158,7 @@ class WaveFit:
     info: dict = field(default_factory=dict)
     influence_fit: None = None
     check: NDArray | None = None
+    valid: NDArray | None = None
     # filled by __post_init__
     error: NDArray = field(default=None, repr=False)
     norm_error: NDArray = field(default=None, repr=False)
@@ -175,8 +179,17 @@ class WaveFit:
             e = np.where(np.asarray(self.check, bool)[:, None], e, 0.0)
         self.wave_error = e.max(axis=0)
         self.wave_k = self.k[np.argmax(e, axis=0)]
-        self.rms_norm = float(np.sqrt(np.mean(self.norm_error ** 2)))
-        self.max_norm = float(self.norm_error.max())
+        if self.valid is None:
+            self.rms_norm = float(np.sqrt(np.mean(self.norm_error ** 2)))
+            self.max_norm = float(self.norm_error.max())
+            return
+        v = np.asarray(self.valid, bool)
+        e = np.where(v, e, 0.0)                        # a wave's error at the k it has only
+        self.wave_error = e.max(axis=0)
+        self.wave_k = self.k[np.argmax(e, axis=0)]
+        ne = np.where(v.reshape(v.shape + (1,) * (self.norm_error.ndim - 2)), self.norm_error, 0.0)
+        self.rms_norm = float(np.sqrt(np.sum(ne ** 2) / (np.sum(v) * ne[0, 0].size)))
+        self.max_norm = float(ne.max())
 
     # -- sizes ------------------------------------------------------------------
     @property
@@ -507,8 +520,9 @@ def _vf_reduced(p, Y, w, cauchy, npoly, free, factors):
     return red.reshape(-1, M + 1), math.sqrt(ss) / n_pts
 
 
-def _wave_problem(k, data, n, weights, check=None, scale=None):
-    """The two-sided grid of wave n: p = jk (wave n) and p = −jk, k > 0 (conj of the partner)."""
+def _wave_problem(k, data, n, weights, check=None, scale=None, valid=None):
+    """The two-sided grid of wave n: p = jk (wave n) and p = −jk, k > 0 (conj of the partner);
+    with ``valid`` (n_k, N) only the k each side's wave holds."""
     N = data.shape[1]
     q = (-n) % N
     pos = k > 0
@@ -526,7 +540,11 @@ def _wave_problem(k, data, n, weights, check=None, scale=None):
     loc = np.maximum(np.abs(H), REL_WEIGHT_FLOOR * s)
     w = np.concatenate([wk, wk[pos]])[:, None] / loc
     chk = np.ones(k.size, bool) if check is None else np.asarray(check, bool)
-    return p, H, s, w, q == n, np.concatenate([chk, chk[pos]])
+    chk = np.concatenate([chk, chk[pos]])
+    if valid is not None:
+        use = np.concatenate([valid[:, n], valid[pos, q]])
+        p, H, s, w, chk = p[use], H[use], s[use], w[use], chk[use]
+    return p, H, s, w, q == n, chk
 
 
 def _aaa_poles(x: NDArray, y: NDArray, M: int) -> NDArray | None:
@@ -804,7 +822,8 @@ def _wave_floors(min_poles, N: int, what: str) -> NDArray[np.int64]:
 def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, proper: bool = False,
               tol: float = DEFAULT_TOL, max_poles: int = MAX_POLES, weights: ArrayLike | None = None,
               damping_floor: float = DAMPING_FLOOR, what: str = "motion", min_poles: int = 1,
-              check: ArrayLike | None = None, scale: ArrayLike | None = None) -> WaveFit:
+              check: ArrayLike | None = None, scale: ArrayLike | None = None,
+              valid: ArrayLike | None = None) -> WaveFit:
     """Fit travelling-wave data wave by wave with complex poles (module docstring).
 
     Parameters
@@ -839,6 +858,11 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     scale : array_like (N, R, c), optional
         The error scale of every entry (default :func:`wave_error_scale` of ``data``): e.g.
         the scale of a sum the data are one term of.
+    valid : array_like of bool (n_k, N), optional
+        Per k and wave, whether the data hold that wave (default all; ``data`` must be finite
+        everywhere, zero where not valid): the pair (n, N − n) is fitted on wave n's k at p = jk
+        and wave N − n's at p = −jk, its local spacing (the poles' distance from the axis,
+        :data:`RESOLVE`) the coarser of the two, its order cap from its own point count.
 
     Returns
     -------
@@ -864,6 +888,12 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     elif callable(weights):
         weights = np.asarray(weights(k), float)
     n_k, N, R, c = data.shape
+    if valid is not None:
+        valid = np.asarray(valid, bool)
+        if valid.shape != (n_k, N):
+            raise FitError(f"the {what} fit's validity mask must have shape {(n_k, N)}, got {valid.shape}")
+        if valid.all():
+            valid = None
     scale_a = None
     if scale is not None:
         scale_a = np.asarray(scale, float)
@@ -881,9 +911,18 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     mid, h = 0.5 * (k[1:] + k[:-1]), np.diff(k)
     spacing = lambda x: np.interp(x, mid, h)
     floors = _wave_floors(min_poles, N, what)
+    pair_spacing = lambda kn, kq: (lambda x: np.maximum(np.interp(x, 0.5 * (kn[1:] + kn[:-1]), np.diff(kn)),
+                                                       np.interp(x, 0.5 * (kq[1:] + kq[:-1]), np.diff(kq))))
     base_floor = int(floors.min())
     for n in range(N // 2 + 1):
-        p, H, s, w, self_conj, chk = _wave_problem(k, data, n, weights, check, scale_a)
+        p, H, s, w, self_conj, chk = _wave_problem(k, data, n, weights, check, scale_a, valid)
+        if valid is not None:                # the pair's own points (fit_waves' valid)
+            kn, kq = k[valid[:, n]], k[valid[:, (-n) % N]]
+            if min(kn.size, kq.size) < 2:
+                raise FitError(f"the {what} fit of wave n = {n} has fewer than 2 valid points (wave pair "
+                               f"{n}, {(-n) % N}: {kn.size}, {kq.size})")
+            spacing = pair_spacing(kn, kq)
+            n_pts = p.size
         a0 = None if A0a is None else A0a[n].ravel()
         if self_conj and a0 is not None:
             a0 = a0.real.astype(complex)
@@ -954,4 +993,4 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     return WaveFit(k=k, data=data, A0=P0, A1=P1, A2=P2, poles=poles, residues=residues, proper=proper,
                    tol=tol, reflected=reflected, weights=None if weights is None else np.asarray(weights, float),
                    info={"damping_floor": damping_floor, "max_poles": max_poles},
-                   check=None if check is None else np.asarray(check, bool))
+                   check=None if check is None else np.asarray(check, bool), valid=valid)

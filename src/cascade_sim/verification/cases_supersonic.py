@@ -49,7 +49,8 @@ NEAR_CUT = (5e-4, 1.5e-3, 5e-3, 1.5e-2)
 
 def operator_rows(rotor, source, k):
     """The operator's rows k²A(β_n, k) (gust at the leading edge), point by point where a whole
-    call is refused.
+    call is refused, or per wave (:meth:`~cascade_sim.rotor.Rotor.aero_rows_masked`: the
+    waves that passed at a k where another was refused).
 
     Parameters
     ----------
@@ -66,15 +67,25 @@ def operator_rows(rotor, source, k):
         :meth:`~cascade_sim.rotor.Rotor.aero_rows` at ``k_ok``.
     refused : list of (float, str)
         The k it refused (:class:`~cascade_sim.errors.AeroError`: an image sum short of its
-        tolerance near an acoustic cut-on) and the first line of its message.
+        tolerance near an acoustic cut-on) and the first line of its message (per wave: the k
+        no wave passed at).
+    valid : ndarray of bool (m, N)
+        Per k and wave, whether the operator gave it (rows zero elsewhere).
     """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*acoustic resonance")
-        return evaluate_points(lambda kk: rotor.aero_rows(source, kk, leading_edge_gust=True), k)
+        got = rotor.aero_rows_masked(source, np.asarray(k, float), leading_edge_gust=True)
+        if got is None:
+            k_ok, rows, refused = evaluate_points(lambda kk: rotor.aero_rows(source, kk, leading_edge_gust=True), k)
+            return k_ok, rows, refused, np.ones((k_ok.size, rotor.n_blades), bool)
+    rows, valid = got
+    k = np.asarray(k, float)
+    any_ = valid.any(axis=1)
+    return k[any_], rows[any_], [(float(x), "no wave passed") for x in k[~any_]], valid[any_]
 
 
-def per_wave_error(fit_part, k, data, scale):
-    """|Q_fit(jk) − data| / scale, max over the entries: shape (n_k, N).
+def per_wave_error(fit_part, k, data, scale, valid=None):
+    """|Q_fit(jk) − data| / scale, max over the entries: shape (n_k, N) (0 where not ``valid``).
 
     Parameters
     ----------
@@ -85,13 +96,16 @@ def per_wave_error(fit_part, k, data, scale):
         The operator's values.
     scale : ndarray (N, R, c)
         Per wave and entry, the operator's max |Q| over the fit's points.
+    valid : ndarray of bool (n_k, N), optional
+        The (k, wave) the operator gave (default all).
 
     Returns
     -------
     ndarray (n_k, N)
     """
     e = np.abs(fit_part.evaluate(1j * np.asarray(k)) - data) / scale[None]
-    return e.reshape(e.shape[0], e.shape[1], -1).max(axis=2)
+    e = e.reshape(e.shape[0], e.shape[1], -1).max(axis=2)
+    return e if valid is None else np.where(valid, e, 0.0)
 
 
 def held_out_k(k_fit, others=()):
@@ -210,7 +224,7 @@ def fan14_supersonic_operator(ctx) -> Outcome:
     parts = (("motion", rf.motion, rf.motion_grid.k_source, slice(0, 1)),
              ("gust", rf.gust, rf.gust_grid.k_source, slice(1, 2)))
     k_all = np.unique(np.concatenate([p[2] for p in parts]))
-    k_ok, q_all, refused = operator_rows(rotor, op, k_all)
+    k_ok, q_all, refused, v_all = operator_rows(rotor, op, k_all)
     rows, rem = [], []
     if refused:  # the fit evaluated these very points: a refusal now is a change of the operator
         rem.append(f"the operator now refuses {len(refused)} of the fit's own points: {refused[:4]}")
@@ -219,9 +233,12 @@ def fan14_supersonic_operator(ctx) -> Outcome:
         sel = np.isin(k_ok, kf)
         data[name] = (k_ok[sel], q_all[sel][..., cols])
         scales[name] = wave_error_scale(data[name][1])
-        e = per_wave_error(f, *data[name], scales[name]).max(axis=0)
+        e = per_wave_error(f, *data[name], scales[name], v_all[sel]).max(axis=0)
         n = int(np.argmax(e))
-        rows.append(Row(f"{name}: worst wave (n = {n}) at the fit's {sel.sum()} points, max |Q_fit − Q_op| / "
+        n_pw = int((~v_all[sel]).sum())
+        rows.append(Row(f"{name}: worst wave (n = {n}) at the fit's {sel.sum()} points"
+                        + (f" (less {n_pw} (k, wave) the operator refuses)" if n_pw else "")
+                        + ", max |Q_fit − Q_op| / "
                         f"max_k |Q_op|", float(e.max()), "the operator", float(e.max()), TOL,
                         "rel to the wave's max |Q| per entry",
                         note=f"the fit's own report: {f.wave_error.max():.4g}; {f.n_states} states/blade, "
@@ -243,14 +260,14 @@ def fan14_supersonic_operator(ctx) -> Outcome:
     k_mid = held_out_k(km, [kg])
     k_mid = k_mid[k_mid <= rf.k_max]
     k_near = near_cut_k([c[c <= rf.k_max] for c in cuts], rf.k_max, [km, kg, k_mid])
-    k_held, q_held, refused = operator_rows(rotor, op, np.union1d(k_mid, k_near))
+    k_held, q_held, refused, v_held = operator_rows(rotor, op, np.union1d(k_mid, k_near))
     is_near = np.isin(k_held, k_near)
     dist = np.stack([np.min(np.abs(np.asarray(cuts[n])[None, :] - k_held[:, None]), axis=1, initial=np.inf)
                      for n in range(N)], axis=1)            # (n_held, N): each wave's nearest cut-on
     near = dist < h                                 # a cut-on of the wave within one uniform spacing
     fig_args = None
     for name, f, kf, cols in parts:
-        e = per_wave_error(f, k_held, q_held[..., cols], scales[name])          # (n_k, N)
+        e = per_wave_error(f, k_held, q_held[..., cols], scales[name], v_held)  # (n_k, N)
         for label, sel in (("the motion grid's midpoints", ~is_near),
                            (f"k_c ± {', '.join(f'{d:g}' for d in NEAR_CUT)} of every cut-on k_c", is_near)):
             es = np.where(sel[:, None], e, -np.inf)
@@ -280,7 +297,9 @@ def fan14_supersonic_operator(ctx) -> Outcome:
                                  / scales[name][n])))
     grid_note = (f"the fit's grids: {km.size} motion and {kg.size} gust points, {rf.motion_grid.refined} and "
                  f"{rf.gust_grid.refined} of them at the cut-ons (fitdata.refine_grid), "
-                 f"{len(rf.motion_grid.dropped)} and {len(rf.gust_grid.dropped)} refused by the operator")
+                 f"{len(rf.motion_grid.dropped)} and {len(rf.gust_grid.dropped)} refused by the operator, and "
+                 f"{len(rf.motion_grid.wave_dropped)} and {len(rf.gust_grid.wave_dropped)} (wave, k) refused at "
+                 "points kept for the other waves (per-wave data)")
     rem.append(grid_note)
     if refused:
         rem.append(f"held-out k the operator refuses ({len(refused)}, not counted): "
@@ -288,8 +307,9 @@ def fan14_supersonic_operator(ctx) -> Outcome:
                    + " (the image sum short of its tolerance or an acoustic resonance; each within "
                    f"{max(np.min(np.abs(np.concatenate(cuts) - kk)) for kk, _ in refused):.3g} of a cut-on)")
     # the state space (what the time domain runs) at about N_STATE_SPACE of the held-out k
-    stride = max(1, k_held.size // N_STATE_SPACE)
-    ks = k_held[::stride]
+    k_whole = k_held[v_held.all(axis=1)]            # the reference (aero_k2l) needs every wave
+    stride = max(1, k_whole.size // N_STATE_SPACE)
+    ks = k_whole[::stride]
     err_ss, _, ratio, ref = wave_response_errors(path, fit, k=ks)
     U, b, rho = rotor.velocity, rotor.semi_chord, rotor.density
     ia = list(rotor.dof_indices)[0]
@@ -297,7 +317,7 @@ def fan14_supersonic_operator(ctx) -> Outcome:
     e_ss = np.abs(ratio - ref) / s_mom[None]                                   # (n_k, N)
     fit_mom = np.pi * rho * U ** 2 * b ** 2 * rf.motion.evaluate(1j * ks)[:, :, ia, 0]
     realised = float(np.max(np.abs(ratio - fit_mom) / s_mom[None]))
-    near_ss = near[::stride]
+    near_ss = near[v_held.all(axis=1)][::stride]
     for label, mask in (("all", np.ones_like(near_ss)), ("away from the cut-ons (as above)", ~near_ss)):
         e = np.where(mask, e_ss, -np.inf)
         i, n = np.unravel_index(int(np.argmax(e)), e.shape)
