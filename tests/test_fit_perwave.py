@@ -127,3 +127,30 @@ def test_a_wave_pair_is_fitted_on_the_k_each_of_its_waves_holds():
     assert fit.wave_error.max() <= TOL
     with pytest.raises(FitError, match="validity mask"):
         rp.fit_waves(g2.k, q, A0=q[0], tol=TOL, valid=g2.wave_valid[1:])
+
+
+def test_the_supersonic_cascade_masks_the_wave_it_refuses_and_gives_the_others_as_alone():
+    """fan14_supersonic's operator at k = 1.2, where k2l of all 14 waves is refused (wave 6's image
+    sum short of its tol, next to wave 2's cut-on 1.2159): k2l_masked refuses wave 6 only, and
+    every other wave's value is k2l's of that wave alone to round-off (the waves' systems are
+    solved independently; measured ≤ 4.5e-16 absolute, values O(1)), while k2l of wave 6 alone
+    is refused (the second method confirming the mask).  At a k without refusal (0.7) the mask
+    is all True and the values are k2l's bit for bit."""
+    from cascade_sim.aero import make_source
+    from cascade_sim.config import load_model
+    from cascade_sim.verification.paths import MODELS
+
+    op = make_source(load_model(MODELS / "supersonic" / "fan14_supersonic.toml"))
+    beta = 2 * np.pi * np.arange(14) / 14
+    with pytest.raises(AeroError):
+        op.k2l(beta, np.array([1.2]))
+    q, v = op.k2l_masked(beta, np.array([1.2]))
+    assert np.flatnonzero(~v[:, 0]).tolist() == [6]
+    with pytest.raises(AeroError):
+        op.k2l(beta[6:7], np.array([1.2]))
+    for n in (2, 5, 7):
+        np.testing.assert_allclose(q[n, 0], op.k2l(beta[n:n + 1], np.array([1.2]))[0, 0], rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(q[6, 0], 0.0)
+    q7, v7 = op.k2l_masked(beta, np.array([0.7]))
+    assert v7.all()
+    np.testing.assert_array_equal(q7, op.k2l(beta, np.array([0.7])))

@@ -57,7 +57,13 @@ without k = 0.  The rules, one place for all of them:
   k = 0 (``steady``: "continued" by default, the rational continuation of the data with
   zero steady plunge force).  Points the operator refuses (an :class:`AeroError`: an
   unconverged image sum near the unique-incidence point or a cut-on) are left out of the
-  grid and listed (:attr:`FitGrid.dropped`, the fit's report), never filled in.
+  grid and listed (:attr:`FitGrid.dropped`, the fit's report), never filled in.  An operator
+  that solves its waves independently (the supersonic cascade's ``k2l_masked``) refuses a
+  whole k for one wave's image sum; the other waves keep that k (per-wave data:
+  :attr:`FitGrid.wave_valid`, the refused (wave, k) in :attr:`FitGrid.wave_dropped` and the
+  report's ``k_refused_waves``), each wave pair is fitted on the k its waves hold
+  (:func:`cascade_sim.rfa.poles.fit_waves`' ``valid``), and the limit on refused base points
+  holds per wave (:func:`evaluate_on_grid`).
 * **Valid range.**  The fit is valid for k ≤ k_hi; a model marched at velocity U and
   semi-chord b is valid for circular frequencies ω ≤ k_hi·U/b (:func:`valid_frequency`).
 """

@@ -536,8 +536,10 @@ class SupersonicCascade(AeroSource):
         :meth:`k2l` refuses a whole call when one (β, k) misses (an image sum above ``tol``, an
         acoustic resonance, the unique-incidence point); the phases are solved independently
         (per k the image kernels shared by every β, one system per β), so the others' values
-        are those :meth:`k2l` gives for them alone.  Here each k is solved for all its phases
-        in one batch; a resonance (raised before any solve) is then sought phase by phase.
+        are those :meth:`k2l` gives for them alone (to round-off: the stacked products; all of
+        :meth:`k2l`'s bit for bit at a k it does not refuse, tests/test_fit_perwave.py).  Here
+        each k is solved for all its phases in one batch; a resonance (raised before any solve)
+        is then sought phase by phase.
 
         Returns
         -------
