@@ -57,7 +57,10 @@ from .transforms import interblade_phases
 __all__ = ["CUT_ON_RATIO", "CUTOFF_POLES", "MIN_POINTS", "source_cut_ons", "mode_k", "first_order_roots", "cutoff_floors"]
 
 #: |g|/d beyond which a root has no reference from the axis and the axis tolerance does not
-#: bound it (the same number as :data:`cascade_sim.verification.compressible.CUT_ON_RATIO`)
+#: bound it; the verify case's criterion for a root without a reference from the axis too
+#: (:mod:`cascade_sim.verification.compressible` imports it): the g-method series' third-order
+#: term is then ≳ 1 % of the aerodynamic correction (measured on fan14: the modes below 0.2
+#: meet 2e-4 against the g-method, the ones above 0.25 miss it)
 CUT_ON_RATIO = 0.2
 #: the fewest poles of a wave pair whose cut-on is in a mode's band (module docstring: the
 #: order from which every measured fit of fan14's design-point cut-off mode met 2e-4 in ζ)
@@ -93,9 +96,16 @@ def mode_k(rotor: Rotor) -> NDArray[np.float64]:
     return np.sqrt(np.maximum(lam, 0.0)) * rotor.k_ref
 
 
-def first_order_roots(rotor: Rotor, source: AeroSource) -> tuple[NDArray, NDArray]:
+def first_order_roots(rotor: Rotor, source: AeroSource, kj: NDArray | None = None) -> tuple[NDArray, NDArray]:
     """The in-vacuo k_j of the blade's modes and every wave's first-order aeroelastic root
     p̂_{n,j} near each (module docstring): Ω²(M̂ + A_n(k_j)/μ) q = K̂ q at k = k_j, p̂ = jΩ k_R.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    source : AeroSource
+    kj : ndarray (d,), optional
+        :func:`mode_k` of the rotor, if already computed.
 
     Returns
     -------
@@ -103,7 +113,7 @@ def first_order_roots(rotor: Rotor, source: AeroSource) -> tuple[NDArray, NDArra
     """
     Ms = np.asarray(rotor.section_mass(), float)
     Ks = np.asarray(rotor.speed_stiffness(), float)
-    kj = mode_k(rotor)
+    kj = mode_k(rotor) if kj is None else np.asarray(kj, float)
     d, N = kj.size, rotor.n_blades
     p = np.full((N, d), np.nan, complex)
     live = kj > 0
@@ -113,8 +123,7 @@ def first_order_roots(rotor: Rotor, source: AeroSource) -> tuple[NDArray, NDArra
     for i, j in enumerate(np.flatnonzero(live)):
         A = q[i] / kj[j] ** 2                                                     # (N, d, d)
         om2 = np.linalg.eigvals(np.linalg.solve(Ms[None] + A / rotor.mass_ratio, Ks[None]))   # (N, d)
-        om = np.sqrt(om2.astype(complex))
-        om = np.where(om.real < 0, -om, om)
+        om = np.sqrt(om2.astype(complex))                                          # Re ≥ 0: the principal root
         pick = np.argmin(np.abs(om.real * rotor.k_ref - kj[j]), axis=1)            # the branch of mode j
         p[:, j] = 1j * om[np.arange(N), pick] * rotor.k_ref
     return kj, p
@@ -147,15 +156,16 @@ def cutoff_floors(rotor: Rotor, source: AeroSource, n_waves: int, k_grid: ArrayL
     Returns
     -------
     (floors, info) : ndarray (N,) of int, dict
-        info (JSON-ready): ``poles``, ``k_modes`` (k_j), and per wave raised for its own roots
+        info (JSON-ready): ``poles``, ``ratio_limit`` (:data:`CUT_ON_RATIO`), ``min_points``
+        (:data:`MIN_POINTS`), ``k_modes`` (k_j), and per wave raised for its own roots
         ``raised`` (n), ``root`` ([Re p̂, Im p̂]), ``cut_on`` (k_c) and ``ratio`` (|g|/d);
         ``unresolved``: the same for the waves near a cut-on the grid does not resolve
         (``points``: the grid's points within d of k_c).
     """
     N = int(n_waves)
     floors = np.full(N, int(min_poles))
-    info: dict = {"poles": int(poles), "k_modes": [], "raised": [], "root": [], "cut_on": [], "ratio": [],
-                  "unresolved": []}
+    info: dict = {"poles": int(poles), "ratio_limit": CUT_ON_RATIO, "min_points": MIN_POINTS, "k_modes": [],
+                  "raised": [], "root": [], "cut_on": [], "ratio": [], "unresolved": []}
     kg = None if k_grid is None else np.asarray(k_grid, float)
     if poles <= min_poles or N != rotor.n_blades:
         return floors, info
@@ -164,27 +174,33 @@ def cutoff_floors(rotor: Rotor, source: AeroSource, n_waves: int, k_grid: ArrayL
     cuts = source_cut_ons(source, interblade_phases(N), 2.0 * float(kj.max(initial=0.0)) + 1.0)
     if cuts is None or not np.any(kj > 0):
         return floors, info
-    kj, p = first_order_roots(rotor, source)
+    kj, p = first_order_roots(rotor, source, kj)
+    width = max((np.asarray(c).size for c in cuts[:N]), default=0)
+    if width == 0:
+        return floors, info
+    C = np.full((N, width), np.inf)                       # the ragged cut-ons, padded with inf
     for n in range(N):
         c = np.asarray(cuts[n], float)
-        if c.size == 0:
+        C[n, :c.size] = c
+    dist = np.abs(np.where(np.isfinite(p), p.imag, np.nan)[:, :, None] - C[:, None, :])   # (N, d, width)
+    i = np.argmin(np.nan_to_num(dist, nan=np.inf), axis=2)
+    d = np.take_along_axis(dist, i[..., None], axis=2)[..., 0]                           # (N, d)
+    kc = np.take_along_axis(np.broadcast_to(C[:, None, :], dist.shape), i[..., None], axis=2)[..., 0]
+    with np.errstate(invalid="ignore"):
+        near = np.isfinite(p) & np.isfinite(d) & (np.abs(p.real) > CUT_ON_RATIO * np.maximum(d, 1e-300))
+    ratio = np.abs(p.real) / np.maximum(np.nan_to_num(d, nan=1.0), 1e-300)
+    pts = None if kg is None else np.sum(np.abs(kg[None, None, :] - kc[..., None]) <= d[..., None], axis=2)
+    for n, j in zip(*np.nonzero(near)):                   # the few roots on a cut-on, n then j
+        root = [float(p[n, j].real), float(p[n, j].imag)]
+        if pts is not None and pts[n, j] < MIN_POINTS:
+            info["unresolved"].append({"wave": int(n), "root": root, "cut_on": float(kc[n, j]),
+                                       "ratio": float(ratio[n, j]), "points": int(pts[n, j])})
             continue
-        for j in range(kj.size):
-            if not np.isfinite(p[n, j]):
-                continue
-            d = np.abs(p[n, j].imag - c)
-            i = int(np.argmin(d))
-            ratio = abs(p[n, j].real) / max(float(d[i]), 1e-300)
-            if ratio > CUT_ON_RATIO:
-                pts = None if kg is None else int(np.sum(np.abs(kg - c[i]) <= d[i]))
-                if pts is not None and pts < MIN_POINTS:
-                    info["unresolved"].append({"wave": n, "root": [float(p[n, j].real), float(p[n, j].imag)],
-                                               "cut_on": float(c[i]), "ratio": float(ratio), "points": pts})
-                    continue
-                for m in (n, (-n) % N):
-                    floors[m] = max(floors[m], int(poles))
-                info["raised"].append(n)
-                info["root"].append([float(p[n, j].real), float(p[n, j].imag)])
-                info["cut_on"].append(float(c[i]))
-                info["ratio"].append(float(ratio))
+        floors[[n, (-n) % N]] = np.maximum(floors[[n, (-n) % N]], int(poles))
+        if int(n) in info["raised"]:                      # another mode of the same wave: listed once
+            continue
+        info["raised"].append(int(n))
+        info["root"].append(root)
+        info["cut_on"].append(float(kc[n, j]))
+        info["ratio"].append(float(ratio[n, j]))
     return floors, info

@@ -683,14 +683,15 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
                                       cut.get("ratio", [])):
             say(f"motion waves {n}/{(-n) % rotor.n_blades}: at least {cut['poles']} poles: a blade mode's "
                 f"root sits on wave {n}'s acoustic cut-on at k = {kc:.4g} (first-order root p = "
-                f"{root[0]:.3g}{root[1]:+.4g}j, |Re p|/distance {ratio:.2f} > 0.2; docs/compressible.md)")
+                f"{root[0]:.3g}{root[1]:+.4g}j, |Re p|/distance {ratio:.2f} > {cut['ratio_limit']:g}; docs/compressible.md)")
         un = cut.get("unresolved", [])
         if un:
             r_ = [u["ratio"] for u in un]
             pts = [u["points"] for u in un]
             say(f"motion waves {', '.join(str(u['wave']) for u in un)}: a blade mode's root sits on the wave's "
-                f"acoustic cut-on (|Re p|/distance {min(r_):.2f}-{max(r_):.2f} > 0.2), but the grid has "
-                f"{min(pts)}-{max(pts)} points within that distance (fewer than 8): not raised, their roots are "
+                f"acoustic cut-on (|Re p|/distance {min(r_):.2f}-{max(r_):.2f} > {cut['ratio_limit']:g}), but the grid has "
+                f"{min(pts)}-{max(pts)} points within that distance (fewer than {cut['min_points']}): not raised, "
+                "their roots are "
                 "the tolerance's (a finer grid at those cut-ons lets the fit follow them)")
     else:
         out["method_used"] = rf.motion.method

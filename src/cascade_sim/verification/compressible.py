@@ -27,10 +27,8 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-#: |g| / (distance to the nearest cut-on) above which a root has no fit-free reference: the
-#: series' third-order term is then ≳ 1 % of the aerodynamic correction (measured on fan14:
-#: the modes below 0.2 meet 2e-4 against the g-method, the ones above 0.25 miss it)
-CUT_ON_RATIO = 0.2
+from ..cutoff_order import CUT_ON_RATIO  # the one definition: the fit's cut-off floor uses it too
+
 #: a mode within this many g-method difference steps h = REL_STEP·k of a singularity is near
 STEP_RATIO = 10.0
 #: waves holding at least this share of a mode's energy count for its distance d
