@@ -181,6 +181,31 @@ def test_fallback_when_the_compiler_fails(tmp_path, monkeypatch):
 
 
 @needs_cc
+def test_build_retries_without_clones_where_the_toolchain_refuses_them(tmp_path, monkeypatch):
+    # A toolchain without target_clones/ifunc (an old GCC, musl), stood in for by a compiler
+    # wrapper that fails unless -DCS_NO_CLONES is given: the library is built on the retry, says
+    # so, and its modal kernel gives the numpy path's numbers (the same reference and bound as
+    # test_compiled_scan_equals_numpy_fallback's: rounding).
+    real = _kernels.c_compiler()
+    cc = tmp_path / "cc-no-clones"
+    cc.write_text("#!/bin/sh\ncase \" $* \" in *' -DCS_NO_CLONES '*) exec %s \"$@\";; esac\n"
+                  "echo 'target_clones: not supported' >&2; exit 1\n" % real)
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    monkeypatch.setenv("CASCADE_SIM_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(_kernels, "_state", {"lib": None, "tried": False, "reason": "", "disabled": False})
+    assert _kernels.library() is not None and _kernels.status() == "compiled (no clones)"
+    assert len(list((tmp_path / "cache").glob("cascade_kernels-*"))) == 1
+    sys, _ = _rotor_sys(n=6, dofs=("bending", "torsion"), mist=True)
+    dt, T = 1e-4, np.arange(300) * 1e-4
+    U = np.random.default_rng(3).standard_normal((sys.ninputs, T.size))
+    yc = march(sys, T, U).outputs
+    with _kernels.disabled():
+        yn = march(sys, T, U).outputs
+    assert _rel(yc, yn) < 1e-11
+
+
+@needs_cc
 def test_kernel_library_is_cached_by_source_hash():
     # One build per source version: the library file name carries the hash, and loading again
     # reuses it (no rebuild).

@@ -6,6 +6,11 @@ library in the user cache directory (``$CASCADE_SIM_CACHE``, else
 the sources, the compiler and the flags, and loaded with :mod:`ctypes`.  The build
 writes a temporary file and renames it, so concurrent first uses are safe.
 
+The modal kernel has one clone per vector width (GCC ``target_clones``, an ifunc resolved at
+load); where the toolchain or the loader cannot do that (an old GCC, musl), the library is
+built again once without them (``-DCS_NO_CLONES``: one version, the same numbers) before the
+numpy fallback is taken.
+
 When no compiler is found, the build fails, or ``CASCADE_SIM_NO_KERNELS=1`` is set,
 :func:`library` returns None and the callers use their pure-numpy paths (same
 algorithm, same results to rounding; tested).  :func:`status` says which and why.
@@ -26,6 +31,8 @@ from ..io_utils import atomic_path
 
 _SOURCES = ("march_kernels.c", "rub_kernels.c")
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra")
+#: the retry's extra flag: no per-width clones of the modal kernel (module docstring)
+NO_CLONES = ("-DCS_NO_CLONES",)
 _state: dict = {"lib": None, "tried": False, "reason": "not built yet", "disabled": False}
 
 
@@ -45,19 +52,19 @@ def c_compiler() -> str | None:
     return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
 
 
-def _build(cc: str) -> Path:
+def _build(cc: str, flags: tuple = CFLAGS) -> Path:
     here = Path(__file__).parent
     srcs = [here / s for s in _SOURCES if (here / s).exists()]
     h = hashlib.sha256()
     for s in srcs:
         h.update(s.name.encode() + b"\0" + s.read_bytes())
-    h.update(" ".join((cc, *CFLAGS, sys.platform)).encode())
+    h.update(" ".join((cc, *flags, sys.platform)).encode())
     ext = ".dylib" if sys.platform == "darwin" else ".so"
     out = cache_dir() / f"cascade_kernels-{h.hexdigest()[:20]}{ext}"
     if out.exists():
         return out
     with atomic_path(out, suffix=ext) as tmp:
-        res = subprocess.run([cc, *CFLAGS, "-o", str(tmp), *map(str, srcs), "-lm"], capture_output=True,
+        res = subprocess.run([cc, *flags, "-o", str(tmp), *map(str, srcs), "-lm"], capture_output=True,
                              text=True, timeout=120)
         if res.returncode != 0:
             raise OSError(f"{cc} failed: {(res.stderr or res.stdout).strip()[:400]}")
@@ -90,12 +97,14 @@ def library() -> ctypes.CDLL | None:
         if cc is None or sys.platform.startswith("win"):
             _state["reason"] = "no C compiler found (set CC)"
             return None
-        try:
-            lib = ctypes.CDLL(str(_build(cc)))
-            _declare(lib)
-            _state["lib"], _state["reason"] = lib, "compiled"
-        except (OSError, subprocess.SubprocessError) as exc:
-            _state["reason"] = f"build failed: {exc}"
+        for flags in (CFLAGS, CFLAGS + NO_CLONES):       # the retry: no ifunc clones
+            try:
+                lib = ctypes.CDLL(str(_build(cc, flags)))
+                _declare(lib)
+                _state["lib"], _state["reason"] = lib, "compiled" + (" (no clones)" if flags != CFLAGS else "")
+                break
+            except (OSError, subprocess.SubprocessError) as exc:
+                _state["reason"] = f"build failed: {exc}"
     return _state["lib"]
 
 

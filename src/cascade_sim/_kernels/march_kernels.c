@@ -76,8 +76,10 @@ void cs_scan(int n, int nblk, const int *off, const double *phi, const int *poff
  * cs_scan; without G, V holds w itself.  R's rows are ldr apart (ldr >= n: the caller may keep
  * other columns beside the states, e.g. the inputs of the feedthrough).  work: n doubles.
  */
-#if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__) && !defined(__clang__)
-/* GCC: vectorised at -O3 (the library's -O2 vectorises only loops of known length; -O3 for
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__) && !defined(__clang__) && !defined(CS_NO_CLONES)
+/* CS_NO_CLONES: the build's retry where the toolchain or the loader has no target_clones /
+ * ifunc (an old GCC, musl); the same numbers, one -O2 version.
+ * GCC: vectorised at -O3 (the library's -O2 vectorises only loops of known length; -O3 for
  * the whole file made cs_scan 1.8x slower), one clone per vector width, picked at load */
 #define CS_CLONES __attribute__((optimize("O3"), target_clones("avx512f", "avx2", "default")))
 #else /* clang vectorises at -O2 */
