@@ -227,3 +227,30 @@ def test_a_refused_base_point_is_bracketed_by_bisection_towards_its_accepted_nei
     np.testing.assert_allclose(added, want, rtol=0, atol=1e-15)
     assert g2.dropped == (r,) and set(added.tolist()) <= set(g2.refinement)
     np.testing.assert_array_equal(q, src.data(g2.k_source))
+
+
+def test_two_neighbouring_refused_base_points_are_asked_and_listed_once():
+    """Two neighbouring base points refused (1.05 and 1.1, one grid step apart): the bisection
+    from one towards its accepted neighbour does not land on the other and ask it again, and
+    each refused k is listed once in ``dropped`` (identity: before the mend the report held
+    [1.05, 1.05, 1.1, 1.1] and the operator was asked 1.1 twice)."""
+    src = SqrtCascade()
+    beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
+    g = fitdata.fit_grid(src, K_MAX, n=41, beta=beta)
+    bad = (1.05, 1.1)
+    assert all(r in set(g.k.tolist()) for r in bad)
+    asked: list = []
+
+    def evaluate(k):
+        k = np.atleast_1d(k)
+        if k.size == 1:
+            asked.append(float(k[0]))                  # the one-point asks (not the first batch)
+        if np.any(np.isclose(k[:, None], bad, rtol=0, atol=1e-12)):
+            raise AeroError("refused: image sum short of its tol")
+        return src.data(k)
+
+    g2, q = fitdata.evaluate_on_grid(evaluate, g)
+    assert sorted(g2.dropped) == sorted(set(g2.dropped)) and set(bad) <= set(g2.dropped)
+    singles = [x for x in asked if any(abs(x - r) < 1e-12 for r in bad)]
+    assert len(singles) == len(set(singles))           # each refused point asked alone once
+    np.testing.assert_array_equal(q, src.data(g2.k_source))

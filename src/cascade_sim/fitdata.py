@@ -415,18 +415,23 @@ def evaluate_on_grid(evaluate, grid: FitGrid, partial=None) -> tuple[FitGrid, ND
         own = list(owners[int(np.argmin(np.abs(kc_all - kk)))])
         return bool(np.any(v[own])) if own else True
 
+    seen: dict = {}                                         # k -> accepted for the walk, once asked
+
     def ask(kk):
         """(accepted for the walk, (k, rows) or None, refused list) of one point."""
         got = evaluate_points(evaluate, np.array([kk]))
         if got[0].size:
+            seen[float(kk)] = True
             return True, got[:2], []
         row = rescue(kk)
+        seen[float(kk)] = row is not None and walk_ok(kk)
         if row is None:
             return False, None, got[2]
-        return walk_ok(kk), (np.array([kk]), row), []
+        return seen[float(kk)], (np.array([kk]), row), []
 
     extra = np.isin(ks, np.asarray(grid.refinement, dtype=float))
     keep, rows, refused = evaluate_points(evaluate, ks[~extra])
+    seen.update({float(x): True for x in keep})
     parts: list = []
     if partial is not None and refused:
         still = []
@@ -437,12 +442,17 @@ def evaluate_on_grid(evaluate, grid: FitGrid, partial=None) -> tuple[FitGrid, ND
             else:
                 parts.append((np.array([r]), row))
         refused = still
+    seen.update({float(r): False for r, _ in refused})
+    seen.update({float(p[0][0]): walk_ok(float(p[0][0])) for p in parts})
     bisected: list = []
 
     def bisect(good, bad, out):
         for _ in range(BISECT_STEPS):
             m = 0.5 * (good + bad)
-            ok, got_m, ref = ask(m)
+            if m in seen:                # a point already asked (a refused neighbour): not again
+                ok, got_m, ref = seen[m], None, []
+            else:
+                ok, got_m, ref = ask(m)
             if got_m is not None:
                 parts.append(got_m)
                 bisected.append(m)
