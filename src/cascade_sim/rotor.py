@@ -419,6 +419,21 @@ class Rotor:
         cols = list(self.dof_indices) + [2]
         return q[:, :, :, cols].transpose(1, 0, 2, 3)
 
+    def can_mask(self, source) -> bool:
+        """Whether :meth:`aero_rows_masked` can give per-wave rows of ``source`` on this rotor:
+        a section operator whose waves are solved independently (``k2l_masked``, the
+        supersonic cascade) on a section blade.
+
+        Parameters
+        ----------
+        source : AeroSource
+
+        Returns
+        -------
+        bool
+        """
+        return hasattr(source, "k2l_masked") and not hasattr(source, "k2q") and self.blade.kind == "section"
+
     def aero_rows_masked(self, source, k: ArrayLike, leading_edge_gust: bool = False
                          ) -> tuple[NDArray[np.complex128], NDArray[np.bool_]] | None:
         """:meth:`aero_rows` with the (k, wave) the source refuses masked instead of raised, or
@@ -431,7 +446,7 @@ class Rotor:
             Zero where refused.
         valid : ndarray of bool (n_k, N)
         """
-        if not hasattr(source, "k2l_masked") or hasattr(source, "k2q") or self.blade.kind != "section":
+        if not self.can_mask(source):
             return None
         k = np.atleast_1d(np.asarray(k, dtype=float))
         check_coefficient_grid(self.n_blades, k.size, self.n_dof, 1)

@@ -130,8 +130,7 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
     parts = source.station_parts() if hasattr(source, "station_parts") and _compressible(source) else [source]
     memo = {} if memo is None else memo
     # an operator whose waves are solved independently gives each wave that passed (per-wave data)
-    masked = (len(parts) == 1 and hasattr(source, "k2l_masked") and not hasattr(source, "k2q")
-              and rotor.blade.kind == "section")                  # Rotor.aero_rows_masked's sources
+    masked = len(parts) == 1 and rotor.can_mask(source)
 
     def data(k):
         new = [float(x) for x in k if float(x) not in memo]

@@ -177,6 +177,8 @@ class WaveFit:
         e = self.wave_norm_error.reshape(self.k.size, self.n_waves, -1).max(axis=2)  # (n_k, N)
         if self.check is not None:   # the tolerance's points (a table's own), not the points between
             e = np.where(np.asarray(self.check, bool)[:, None], e, 0.0)
+        if self.valid is not None:   # a wave's error at the k it has only
+            e = np.where(np.asarray(self.valid, bool), e, 0.0)
         self.wave_error = e.max(axis=0)
         self.wave_k = self.k[np.argmax(e, axis=0)]
         if self.valid is None:
@@ -184,9 +186,6 @@ class WaveFit:
             self.max_norm = float(self.norm_error.max())
             return
         v = np.asarray(self.valid, bool)
-        e = np.where(v, e, 0.0)                        # a wave's error at the k it has only
-        self.wave_error = e.max(axis=0)
-        self.wave_k = self.k[np.argmax(e, axis=0)]
         ne = np.where(v.reshape(v.shape + (1,) * (self.norm_error.ndim - 2)), self.norm_error, 0.0)
         self.rms_norm = float(np.sqrt(np.sum(ne ** 2) / (np.sum(v) * ne[0, 0].size)))
         self.max_norm = float(ne.max())

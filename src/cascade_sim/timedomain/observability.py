@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import linalg
 
-__all__ = ["basis_matrix", "lag_groups", "observed_basis", "observed_blocks", "project", "project_blocks",
+__all__ = ["basis_matrix", "lag_groups", "observed_basis", "observed_blocks", "project_blocks",
            "times_basis"]
 
 #: the outputs' rows of a group count as inside the row space the forces give when their part
@@ -166,8 +166,8 @@ def times_basis(M: NDArray, blocks: list) -> NDArray:
 
 
 def project_blocks(A: NDArray, B: NDArray, blocks: list) -> tuple[NDArray, NDArray]:
-    """TᵀAT and TᵀB for T = :func:`basis_matrix` of ``blocks``, group by group (as
-    :func:`project`, without forming T): AT by :func:`times_basis`, then its rows: copies for
+    """TᵀAT and TᵀB for T = :func:`basis_matrix` of ``blocks``, group by group, without
+    forming T: AT by :func:`times_basis`, then its rows: copies for
     the identity part, Pᵀ(AT)[S] for each group.
 
     Parameters
@@ -193,27 +193,6 @@ def project_blocks(A: NDArray, B: NDArray, blocks: list) -> tuple[NDArray, NDArr
         Bt[c:c + P.shape[1]] = P.T @ B[S]
         c += P.shape[1]
     return out, Bt
-
-
-def project(A: NDArray, T: NDArray) -> NDArray:
-    """TᵀAT for a T that is the identity outside its groups (:func:`observed_basis`), by
-    blocks: the identity columns are copies, only the groups' columns are products."""
-    nz = T != 0
-    cols = np.flatnonzero(np.sum(nz, axis=0) == 1)
-    rows = np.argmax(nz[:, cols], axis=0)
-    ok = (np.sum(nz, axis=1)[rows] == 1) & (T[rows, cols] == 1.0)
-    rows, cols = rows[ok], cols[ok]
-    if rows.size == 0:
-        return T.T @ A @ T
-    rest_r = np.setdiff1d(np.arange(T.shape[0]), rows)
-    rest_c = np.setdiff1d(np.arange(T.shape[1]), cols)
-    AT = np.empty((A.shape[0], T.shape[1]))
-    AT[:, cols] = A[:, rows]
-    AT[:, rest_c] = A[:, rest_r] @ T[np.ix_(rest_r, rest_c)]
-    out = np.empty((T.shape[1], T.shape[1]))
-    out[cols] = AT[rows]
-    out[rest_c] = T[np.ix_(rest_r, rest_c)].T @ AT[rest_r]
-    return out
 
 
 def _row_space(M: NDArray) -> NDArray | None:
