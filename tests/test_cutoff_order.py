@@ -131,12 +131,14 @@ def test_fit_waves_per_wave_floor_raises_only_that_pair():
 def test_compressor24_m07_is_fitted_as_before():
     # The subsonic operator's near-cut-on roots (five waves at the design point) are on its
     # uniform grid (every 0.05: 0-4 points within d): listed unresolved, nothing raised, the
-    # fit bit for bit the same as with the rule off.
+    # fit bit for bit the same as with the rule off.  The rule-on fit is the default fit, which
+    # the session's fit cache holds once any test made it (test_rfa_poles's m07 fixture; a cached
+    # fit is bit for bit the computed one, test_fitcache.py); the rule-off one is computed.
     m = load_model(MODELS / "compressor24_m07.toml")
     rotor = Rotor.from_model(m)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        on = ss.fit_rotor_aero(rotor, make_source(m), cache=False)
+        on = ss.fit_rotor_aero(rotor, make_source(m))
         off = ss.fit_rotor_aero(rotor, make_source(m), cache=False, cutoff_poles=1)
     cut = on.motion.info["cutoff"]
     assert cut["raised"] == [] and sorted(u["wave"] for u in cut["unresolved"]) == [3, 6, 7, 8, 22]

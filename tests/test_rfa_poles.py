@@ -378,7 +378,30 @@ def m07():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")                        # the operator's resonance-proximity note
         fit = ss.fit_rotor_aero(rotor, src)
-    return rotor, src, fit
+    return rotor, _remembering(src), fit
+
+
+def _remembering(src):
+    """A copy of the operator whose ``k2l`` answers a call it has answered before from memory
+    (the same (β, k) arrays, bit for bit): p-k on the operator at k_R is the same computation
+    in test_m07_mistuned_statespace_against_pk and in statespace_against_g, as is the first
+    step of the first- and second-order g-methods from it (the three m07 tests: 29 s CPU
+    without, 24 s with, measured).  Every value is still the operator's own; the fit was made on
+    ``src`` itself."""
+    import copy
+
+    seen, k2l = {}, src.k2l
+
+    def remembered(beta, k):
+        b, kk = np.asarray(beta, dtype=float), np.asarray(k, dtype=float)
+        key = (b.shape, b.tobytes(), kk.shape, kk.tobytes())
+        if key not in seen:
+            seen[key] = k2l(beta, k)
+        return seen[key].copy()
+
+    out = copy.copy(src)
+    out.k2l = remembered
+    return out
 
 
 def test_m07_fit_within_tolerance_of_operator(m07):
