@@ -139,6 +139,38 @@ def eo_heave_reference(ss, rpm, dt, n_steps, n_blades, amplitude=50.0, engine_or
     out = list(ss.output_labels)
     return np.asarray(getattr(ref, "outputs", ref))[[out.index(f"blade_h[{i}]") for i in range(n_blades)]]
 
+_NAME_PARSES: dict = {}
+
+
+def validate_fmu(filename):
+    """fmpy.validation.validate_fmu(filename), every check fmpy makes, with one shortcut: the
+    structured-naming check parses each variable name with fmpy's Lark grammar (Earley, ~2 ms
+    a name; fan14's FMU has 1600 names, ~4.3 s CPU of its 4.5 s validation, measured), and a name
+    string already parsed by that grammar in this process gets the same answer (the same tree,
+    or the same exception, which fmpy reports as the problem) without parsing it again: the FMI
+    2.0 and 3.0 FMUs of one model share nearly all their names."""
+    from unittest import mock
+
+    import lark
+    from fmpy.validation import validate_fmu as fmpy_validate_fmu
+
+    class RememberingLark(lark.Lark):
+        def parse(self, text, start=None, on_error=None):
+            key = (self.source_grammar, str(self.options.start), start, on_error, text)
+            if key not in _NAME_PARSES:
+                try:
+                    _NAME_PARSES[key] = (super().parse(text, start, on_error), None)
+                except Exception as e:      # noqa: BLE001 (re-raised below, as fmpy saw it)
+                    _NAME_PARSES[key] = (None, e)
+            tree, err = _NAME_PARSES[key]
+            if err is not None:
+                raise err
+            return tree
+
+    with mock.patch.object(lark, "Lark", RememberingLark):
+        return fmpy_validate_fmu(filename)
+
+
 def unzip(path, d):
     """Extract the FMU (zip) ``path`` into directory ``d``; returns ``d`` (the FMU tests' helper)."""
     with zipfile.ZipFile(path) as zf:

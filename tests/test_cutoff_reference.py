@@ -136,6 +136,37 @@ def fan14():
     return rotor, src, fit, make_source(ma), cuts
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _operator_samples_once():
+    """co.operator_patch answers a call it has answered before (same operator, flow, wave, k_c
+    and sampling) from memory: the operator across wave 11's cut-off at k_R 0.3 every 1e-3 on
+    k_c ± 0.02 is both ``patch03`` and cutoff_mode_references' right-half-plane samples (~3 s
+    CPU, measured).  Every call with other arguments samples the operator as before."""
+    seen, sample = {}, co.operator_patch
+
+    def remembered(operator, rotor, wave, k_c, **kw):
+        key = (id(operator), rotor.velocity, rotor.density, int(wave), float(k_c), tuple(sorted(kw.items())))
+        if key not in seen:
+            seen[key] = sample(operator, rotor, wave, k_c, **kw)
+        return tuple(np.copy(x) for x in seen[key])
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(co, "operator_patch", remembered)
+        yield
+
+
+_EIGS: dict = {}
+
+
+def _ss_eigs(r, fit):
+    """The state space's roots at r's flow, nondimensional (once per flow and fit: k_R 0.3's
+    are asked for by two tests)."""
+    key = (r.velocity, r.density, id(fit))
+    if key not in _EIGS:
+        _EIGS[key] = np.linalg.eigvals(np.asarray(ss.rotor_statespace(r, fit).A)) / r.omega_ref
+    return _EIGS[key].copy()
+
+
 @pytest.fixture(scope="module")
 def patch03(fan14):
     """The operator across wave 11's cut-off k_c 0.304 (k_c ± 0.02 every 1e-3; ~2 s)."""
@@ -179,7 +210,7 @@ def test_fan14_cutoff_mode_k03_against_its_exact_root(fan14, patch03):
     patch = patch03
     exact = ff.rhp_root(ff.wave_axis_data(r, src, 11, t, patch=patch), t, V, c, M, K, s_g2)
     spline = ff.rhp_root(ff.wave_axis_data(r, src, 11, t), t, V, c, M, K, s_g2)
-    ev = np.linalg.eigvals(np.asarray(ss.rotor_statespace(r, fit).A)) / r.omega_ref
+    ev = _ss_eigs(r, fit)
     s_ss = ev[np.argmin(np.abs(ev - exact))]
     z = co.zeta
     assert abs(z(s_ss) - z(exact)) <= 2e-4 and abs(s_ss.imag / exact.imag - 1) <= 1e-3
@@ -282,7 +313,7 @@ def test_fan14_cutoff_mode_references_of_the_verify_case(fan14):
     7.4e-5: issue 22's target."""
     rotor, src, fit, op, cuts = fan14
     r, s_g2, _, _ = _mode(rotor, src, 0.3, 11)
-    ev = np.linalg.eigvals(np.asarray(ss.rotor_statespace(r, fit).A)) / r.omega_ref
+    ev = _ss_eigs(r, fit)
     o = co.cutoff_mode_references(rotor, op, src, fit, 0.3, 11, cuts[11][0], s_g2, eigs=ev)
     z = co.zeta
     assert o["s_branch"].size == 9 and np.all(o["s_branch"].real > 0)

@@ -42,7 +42,7 @@ import scipy.linalg as la
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+from conftest import validate_fmu  # noqa: E402  (fmpy's, names parsed once a session)
 
 from cascade_sim.errors import CascadeSimError  # noqa: E402
 from cascade_sim.fmu import (FMUError, ParametricSystem, export_fmu, platform_directory,  # noqa: E402

@@ -30,7 +30,7 @@ import pytest
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+from conftest import validate_fmu  # noqa: E402  (fmpy's, names parsed once a session)
 
 from cascade_sim.fmu import STRICT_CFLAGS, export_fmu, platform_directory, zoh_march  # noqa: E402
 from cascade_sim.fmu import bincache  # noqa: E402

@@ -31,7 +31,7 @@ import pytest
 fmpy = pytest.importorskip("fmpy")
 from fmpy import read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Model  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+from conftest import validate_fmu  # noqa: E402  (fmpy's, names parsed once a session)
 
 from cascade_sim.aero import make_source  # noqa: E402
 from cascade_sim.config import model_from_dict  # noqa: E402

@@ -37,7 +37,7 @@ import pytest
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
+from conftest import validate_fmu  # noqa: E402  (fmpy's, names parsed once a session)
 
 from cascade_sim.aero import make_source  # noqa: E402
 from cascade_sim.config import load_model  # noqa: E402
