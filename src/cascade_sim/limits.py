@@ -247,6 +247,10 @@ RANGES.update({
 
 #: the smallest relative noise level of ``fit --noise`` (its weights are 1/σ²: 1e-300 overflows)
 MIN_NOISE = 1e-9
+#: the most poles of the complex-pole fit's cut-off floor (``fit --cutoff-poles``, a scenario's
+#: ``[fit] cutoff_poles``; :data:`cascade_sim.cutoff_order.CUTOFF_POLES`): the per-wave floor
+#: limit of :func:`cascade_sim.rfa.poles.fit_waves` (``min_poles`` in [1, 64])
+MAX_CUTOFF_POLES = 64
 #: the most rotor speeds of a Campbell diagram (``--speeds``)
 MAX_SPEEDS = 100_000
 #: the most engine orders of one command, and the highest engine order (whole numbers

@@ -350,6 +350,7 @@ def fit_rotor_real(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
     RotorFit
     """
     options.pop("tol", None)
+    options.pop("cutoff_poles", None)
     gust_poles = options.pop("gust_poles", None)
     check_noise(noise)
     d = rotor.n_dof

@@ -100,7 +100,9 @@ def fit_rotor_aero(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
         ``"auto"`` (default): ``"roger-opt"`` when within 5 ``tol`` (every incompressible
         rotor, bit for bit as before), otherwise ``"poles"``, the complex poles per
         travelling wave of :mod:`cascade_sim.rfa.poles` (:mod:`cascade_sim.statespace_poles`;
-        options ``tol``, ``max_poles``, ``damping_floor``).
+        options ``tol``, ``max_poles``, ``damping_floor``, ``cutoff_poles``: the cut-off floor of
+        :mod:`cascade_sim.cutoff_order`, default 30, 1 off; the real-root families ignore
+        ``tol`` and ``cutoff_poles``).
     lags : int
         Lag roots (Roger, seed) or lag states (minimum-state) of the motion fit.
     k : array, optional
@@ -131,6 +133,7 @@ def fit_rotor_aero(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
                               gust_lags=gust_lags, exact_k0=exact_k0, steady=steady, noise=noise,
                               k_points=k_points, **options)
     options.pop("tol", None)
+    options.pop("cutoff_poles", None)
     return fit_rotor_real(rotor, source, method=method, lags=lags, k=k, k_max=k_max,
                           gust_k_max=gust_k_max, gust_lags=gust_lags, exact_k0=exact_k0,
                           steady=steady, noise=noise, k_points=k_points, **options)

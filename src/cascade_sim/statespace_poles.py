@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cutoff_order, fitdata
+from . import cutoff_order, fitdata, limits
 from .rfa import poles as rfa_poles
 from .rfa.continuation import continuation_at_zero
 from .aero.source import AeroSource
@@ -318,7 +318,7 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
                     k_max: float | None = None, gust_k_max: float | None = None, exact_k0: bool = True,
                     steady: str = "auto", noise: float | None = None, k_points: int = 41,
                     max_poles: int = rfa_poles.MAX_POLES, damping_floor: float = rfa_poles.DAMPING_FLOOR,
-                    weights=None, cutoff_poles: int = cutoff_order.CUTOFF_POLES, **_ignored) -> WaveRotorFit:
+                    weights=None, cutoff_poles: int | None = cutoff_order.CUTOFF_POLES, **_ignored) -> WaveRotorFit:
     """Fit the rotor's aerodynamics with complex poles per travelling wave (module docstring).
 
     Parameters
@@ -337,10 +337,12 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
         Cap on the poles per wave (default 24).
     damping_floor : float
         Every pole Re a ≤ −damping_floor·|a|.
-    cutoff_poles : int
+    cutoff_poles : int, optional
         The fewest poles of a motion wave pair one of whose blade modes sits on its acoustic
-        cut-on at the rotor's flow (:func:`cascade_sim.cutoff_order.cutoff_floors`; default
-        30; 1: off).  Recorded in ``motion.info["cutoff"]``.
+        cut-on at the rotor's flow (:func:`cascade_sim.cutoff_order.cutoff_floors`; an integer
+        in [1, :data:`cascade_sim.limits.MAX_CUTOFF_POLES`], None or default 30; 1: off;
+        ``fit --cutoff-poles``, a scenario's ``[fit] cutoff_poles``).  Recorded in
+        ``motion.info["cutoff"]``.
 
     Returns
     -------
@@ -349,6 +351,11 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
     tol = rfa_poles.DEFAULT_TOL if tol is None else float(tol)
     if not (math.isfinite(tol) and 0 < tol < 1):
         raise FitError(f"tol must be a relative error in (0, 1), got {tol!r}")
+    cutoff_poles = cutoff_order.CUTOFF_POLES if cutoff_poles is None else cutoff_poles
+    if isinstance(cutoff_poles, (bool, np.bool_)) or not isinstance(cutoff_poles, (int, np.integer)) \
+            or not 1 <= cutoff_poles <= limits.MAX_CUTOFF_POLES:
+        raise FitError(f"cutoff_poles must be an integer in [1, {limits.MAX_CUTOFF_POLES}] (1: the cut-off "
+                       f"floor off), got {cutoff_poles!r}")
     check_noise(noise)
     d = rotor.n_dof
     # the grid is refined at the branch points of a source that asks for it (module docstring)
@@ -403,7 +410,7 @@ def fit_rotor_auto(rotor: Rotor, source: AeroSource, method: str = "auto", lags:
     if method not in AUTO_METHODS:
         raise FitError(f"method must be one of {AUTO_METHODS}, got {method!r}")
     t = rfa_poles.DEFAULT_TOL if tol is None else float(tol)
-    cutoff_poles = options.pop("cutoff_poles", cutoff_order.CUTOFF_POLES)   # the complex-pole fit's only
+    cutoff_poles = options.pop("cutoff_poles", None)   # the complex-pole fit's only (None: its default)
     if method == "auto" and not _compressible(source):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

@@ -575,7 +575,8 @@ _STEADY_TEXT = {"source": "from the source", "table": "the table's k = 0 row",
 
 
 def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, steady: str = "auto",
-        noise: float | None = None, source=None, verbose: bool = False, tol: float | None = None) -> Result:
+        noise: float | None = None, source=None, verbose: bool = False, tol: float | None = None,
+        cutoff_poles: int | None = None) -> Result:
     """Rational function approximation of a model's aerodynamics (``cascade-sim fit``).
 
     Q(p) ≈ A0 + A1 p + A2 p² + Σ_r A_{2+r} p/(p + γ_r) in the Laplace variable p = sb/U
@@ -603,6 +604,12 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         Print the report as it is computed.
     tol : float, optional
         Accuracy per wave of the complex-pole fit (default 0.01).
+    cutoff_poles : int, optional
+        The complex-pole fit's cut-off floor (``--cutoff-poles``, a scenario's ``[fit]
+        cutoff_poles``): the fewest poles of a wave pair one of whose blade modes sits on its
+        acoustic cut-on at the model's flow (:mod:`cascade_sim.cutoff_order`); a whole number
+        in [1, 64], default 30, 1 turns the floor off.  Ignored by the real-root families, as
+        ``tol`` is.
 
     Returns
     -------
@@ -629,10 +636,14 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
     check_lags(lags)
     tol = limits.check_number(tol, "--tol", 0.0, 1.0, "(a relative accuracy: 0.01 for 1 %)", low_open=True,
                               high_open=True, none=True)
+    cutoff_poles = limits.check_number(cutoff_poles, "--cutoff-poles", 1, limits.MAX_CUTOFF_POLES,
+                                       "(poles of a wave pair on an acoustic cut-on; 1: the floor off)",
+                                       integer=True, none=True)
+    floor = {} if cutoff_poles is None else {"cutoff_poles": cutoff_poles}   # unset: the default's cache key
     rotor = Rotor.from_model(model)
     source = make_source(model) if source is None else source
     rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise,
-                        tol=tol)
+                        tol=tol, **floor)
     rep = rf.report()
     sym = {"bending": "h", "torsion": "α"}
     rows = ["h", "α"] if rotor.blade.kind == "section" else [f"{p + 1}," for p in range(rotor.n_dof)]

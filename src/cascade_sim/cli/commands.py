@@ -74,7 +74,8 @@ def run_flutter(model_path: str, method: str = "pk", velocity: float | None = No
 
 def run_fit(model_path: str, method: str = "auto", lags: int = 4, k_max: float | None = None,
             plot_dir: str | None = None, json_path: str | None = None, quiet: bool = False,
-            steady: str = "auto", noise: float | None = None, tol: float | None = None) -> dict:
+            steady: str = "auto", noise: float | None = None, tol: float | None = None,
+            cutoff_poles: int | None = None) -> dict:
     """``cascade-sim fit``: :func:`cascade_sim.api.core.fit`, its plots and JSON.
 
     Parameters
@@ -89,7 +90,7 @@ def run_fit(model_path: str, method: str = "auto", lags: int = 4, k_max: float |
         Where to write the JSON (atomic, strict).
     quiet : bool
         Print nothing.
-    steady, noise, tol
+    steady, noise, tol, cutoff_poles
         As :func:`cascade_sim.api.core.fit`.
 
     Returns
@@ -99,7 +100,8 @@ def run_fit(model_path: str, method: str = "auto", lags: int = 4, k_max: float |
     """
     from ..api.core import fit
 
-    res = fit(model_path, method, lags, k_max, steady=steady, noise=noise, tol=tol, verbose=not quiet)
+    res = fit(model_path, method, lags, k_max, steady=steady, noise=noise, tol=tol, cutoff_poles=cutoff_poles,
+              verbose=not quiet)
     return write_result(res, json_path, plot_dir, quiet)
 
 
@@ -226,6 +228,16 @@ def _whole_number(text: str) -> int:
     return int(v)
 
 
+def _pole_count(text: str) -> int:
+    """argparse type of ``--cutoff-poles``: an integer (its range, 1-64, is checked by the command,
+    as :func:`cascade_sim.api.core.fit` checks it from the API)."""
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer in [1, 64] (poles of a wave pair on an acoustic "
+                                         f"cut-on; 1: the floor off), got {text!r}") from None
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse's parser with its errors as one line, like every other error of the command.
 
@@ -297,6 +309,10 @@ def build_parser() -> argparse.ArgumentParser:
     ft.add_argument("--tol", type=float, default=None,
                     help="relative accuracy per wave of auto/poles fits (default 0.01: 1 %% of each "
                          "coefficient's max |Q| over k); the fewest poles meeting it are used")
+    ft.add_argument("--cutoff-poles", type=_pole_count, default=None, metavar="N",
+                    help="the auto/poles fit's cut-off floor: at least N poles (1-64, default 30; 1: off) "
+                         "for a wave pair one of whose blade modes sits on its acoustic cut-on at the "
+                         "model's flow (docs/compressible.md)")
     ft.add_argument("--lags", type=int, default=4, help="lag roots (lag states for minimum-state), 1-24; default 4")
     ft.add_argument("--k-max", type=float, default=None,
                     help="upper end of the k grid, at least 1.25·k_R·Ω_max (default max(2, 3·k_R·Ω_max); at most a table's highest k)")
@@ -509,7 +525,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
                         fit_options={"method": args.fit_method, "lags": args.lags})
         elif args.command == "fit":
             run_fit(args.model, args.method, args.lags, args.k_max, args.plot, args.json, args.quiet,
-                    steady=args.steady, noise=args.noise, tol=args.tol)
+                    steady=args.steady, noise=args.noise, tol=args.tol, cutoff_poles=args.cutoff_poles)
         elif args.command == "aero":
             run_aero(args.model, args.out, args.k, args.plot, args.quiet)
         elif args.command == "run":

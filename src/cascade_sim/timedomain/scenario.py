@@ -110,7 +110,7 @@ MAX_K_POINTS = 1000
 MAX_DISTURBANCE_VALUE = 1e9
 _DIST_LIMITS = {"stiffness": 1e12, "rotor_speed": 1e6, "count": 10_000, "cells": 10_000}
 _FIT_KEYS = {"method": str, "lags": int, "k_max": float, "k_points": int, "steady": str, "noise": float,
-             "tol": float, "speeds": int, "speed_of_sound": float,
+             "tol": float, "cutoff_poles": int, "speeds": int, "speed_of_sound": float,
              "gust_k_max": float}
 _OUT_KEYS = {"signals": list, "file": str, "format": (str, list), "plots": bool, "blades": list}
 
@@ -579,7 +579,8 @@ def _check_transients(disturbances: list[Disturbance], file: str) -> None:
 
 
 def _fit_options(fit: dict, model: Model, file: str) -> dict:
-    """``[fit]``: method, lags, k_max (must cover the modes' reduced frequencies), k_points."""
+    """``[fit]``: method, lags, k_max (must cover the modes' reduced frequencies), k_points, tol,
+    cutoff_poles (the complex-pole fit's cut-off floor, :mod:`cascade_sim.cutoff_order`)."""
     if "method" in fit and fit["method"] not in FIT_METHODS:
         raise _err(f"value {fit['method']!r} is not one of {list(FIT_METHODS)}", file, "fit.method")
     if "lags" in fit and not 1 <= fit["lags"] <= MAX_LAGS:
@@ -596,6 +597,9 @@ def _fit_options(fit: dict, model: Model, file: str) -> dict:
     if "tol" in fit and not (math.isfinite(fit["tol"]) and 0 < fit["tol"] < 1):
         raise _err(f"value {fit['tol']!r} must be a relative accuracy in (0, 1) (of each wave's fit)",
                    file, "fit.tol")
+    if "cutoff_poles" in fit and not 1 <= fit["cutoff_poles"] <= limits.MAX_CUTOFF_POLES:
+        raise _err(f"value {fit['cutoff_poles']!r} must be an integer in [1, {limits.MAX_CUTOFF_POLES}] (the fewest "
+                   "poles of a wave pair on an acoustic cut-on; 1: the cut-off floor off)", file, "fit.cutoff_poles")
     if "k_max" in fit:
         limits.check_fit_k_max(fit["k_max"], model, file, "fit.k_max")
     if "k_points" in fit:

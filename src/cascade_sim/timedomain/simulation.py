@@ -34,11 +34,13 @@ from .surge import run_surge
 
 def _fit(scen: sc.Scenario, rotor: Rotor, source, k_max_gust: float | None = None):
     """The scenario's rational fit; ``[fit] k_points`` sets the size of the motion fit's grid
-    (of a built-in operator: a table is fitted on its own points)."""
+    (of a built-in operator: a table is fitted on its own points); ``[fit] cutoff_poles`` the
+    complex-pole fit's cut-off floor (unset: its default, and the default's cache key)."""
     f = scen.fit
+    floor = {"cutoff_poles": f["cutoff_poles"]} if "cutoff_poles" in f else {}
     return fit_rotor_aero(rotor, source, method=f.get("method", "auto"), lags=f.get("lags", 4),
                           k_max=f.get("k_max"), gust_k_max=k_max_gust, steady=f.get("steady", "auto"),
-                          noise=f.get("noise"), k_points=f.get("k_points", 41), tol=f.get("tol"))
+                          noise=f.get("noise"), k_points=f.get("k_points", 41), tol=f.get("tol"), **floor)
 
 
 def _check_size(scen: sc.Scenario, rotor: Rotor, fit, rub: bool) -> None:
