@@ -241,7 +241,7 @@ def test_fan14_supersonic_operator_at_points_the_fit_did_not_use(fan14):
     k = 0, where β = 0 is the unique-incidence point the operator refuses.)"""
     rotor, src, fit = fan14
     m = load_model(MODELS / "supersonic" / "fan14_supersonic.toml")
-    op = make_source(m)
+    op = _remembering(make_source(m))     # the rows and k²ℓ_αα below: one operator call at ks
     r_op = Rotor.from_model(m)
     assert (r_op.velocity, r_op.semi_chord, r_op.n_blades) == (rotor.velocity, rotor.semi_chord, rotor.n_blades)
     ks = OFF_GRID_K
@@ -383,11 +383,12 @@ def m07():
 
 def _remembering(src):
     """A copy of the operator whose ``k2l`` answers a call it has answered before from memory
-    (the same (β, k) arrays, bit for bit): p-k on the operator at k_R is the same computation
-    in test_m07_mistuned_statespace_against_pk and in statespace_against_g, as is the first
-    step of the first- and second-order g-methods from it (the three m07 tests: 29 s CPU
-    without, 24 s with, measured).  Every value is still the operator's own; the fit was made on
-    ``src`` itself."""
+    (the same (β, k) arrays, bit for bit).  m07: p-k on the operator at k_R is the same
+    computation in test_m07_mistuned_statespace_against_pk and in statespace_against_g, as is
+    the first step of the first- and second-order g-methods from it (the three m07 tests: 29 s
+    CPU without, 24 s with, measured); fan14's operator: the rows and k²ℓ_αα at the same 6 k
+    (1.75 s CPU a call, measured).  Every value is still the operator's own; the fits were made
+    on the sources themselves."""
     import copy
 
     seen, k2l = {}, src.k2l
