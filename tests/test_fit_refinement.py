@@ -128,12 +128,11 @@ def test_refined_grid_has_the_offsets_at_every_cut_on_of_every_wave():
 
 def test_fit_on_the_refined_grid_meets_tol_between_its_points_and_the_uniform_grid_does_not():
     """The fit on the refined grid within 1 % per wave of the closed form at k it did not see,
-    the midpoints and next to the cut-ons (207 k; measured 0.99 % / 0.86 % / 0.56 % / 0.86 %
-    per wave, 128 points, 8-17 poles; the order search stops at the first order within tol at
-    its points, 0.99 % there too, so the margin is the fit's own); on the uniform grid (48
-    points) the same fit meets its tolerance at its points and misses it between them by far
-    (measured 7.3-13.5 % per wave, worst at k 0.307 next to the cut-on 0.3: what the
-    refinement is for, and the proof that this test can fail)."""
+    the midpoints and next to the cut-ons (207 k; measured 0.62 % / 0.86 % / 0.56 % / 0.84 %
+    per wave, 128 points, 10-17 poles, the order aimed at rp.AIM × tol = 0.9 % at its points);
+    on the uniform grid (48 points) the same fit meets its tolerance at its points and misses
+    it between them by far (measured 7.3-13.5 % per wave, worst at k 0.307 next to the cut-on
+    0.3: what the refinement is for, and the proof that this test can fail)."""
     src = SqrtCascade()
     beta = 2 * np.pi * np.arange(N_WAVES) / N_WAVES
     h = K_MAX / 40
@@ -254,3 +253,47 @@ def test_two_neighbouring_refused_base_points_are_asked_and_listed_once():
     singles = [x for x in asked if any(abs(x - r) < 1e-12 for r in bad)]
     assert len(singles) == len(set(singles))           # each refused point asked alone once
     np.testing.assert_array_equal(q, src.data(g2.k_source))
+
+
+def _refined_fit(**kw):
+    src = SqrtCascade()
+    g = fitdata.fit_grid(src, K_MAX, n=41, beta=2 * np.pi * np.arange(N_WAVES) / N_WAVES)
+    q = src.data(g.k)
+    fit = rp.fit_waves(g.k, q, A0=q[0], tol=TOL, **kw)
+    kh = _held_out(g.k, src, fitdata.geometric_offsets(), K_MAX / 40)
+    err = np.abs(fit.evaluate(1j * kh) - src.data(kh)) / rp.wave_error_scale(fit.data)[None]
+    return fit, err.reshape(kh.size, N_WAVES).max(axis=0)
+
+
+def test_the_order_aims_below_tol_so_that_the_fit_meets_tol_between_its_points():
+    """The order search aims at rp.AIM × tol at the fitted k (the margin that keeps the model
+    within tol between them).  Aimed at tol itself, wave 0 stops at 8 poles with 0.99 % at its
+    points and 0.99 % at held-out k (measured): at the edge, where the supersonic operator's fit
+    went over (1.05 % at a held-out midpoint, rp.AIM's comment).  With the aim (default), wave 0
+    takes 10 poles, 0.41 % at its points and 0.62 % between them, and every wave stays within
+    the aim at its points and within tol at the held-out k (0.86 % worst, measured).  Reference:
+    the closed form at the 207 held-out k."""
+    assert 0.8 <= rp.AIM < 1.0
+    aimed, held = _refined_fit()
+    plain, held_plain = _refined_fit(aim=TOL)
+    assert aimed.info["aim"] == pytest.approx(rp.AIM * TOL) and aimed.info["missed_aim"] == []
+    assert aimed.wave_error.max() <= rp.AIM * TOL
+    assert held.max() <= TOL
+    # aimed at tol the order stops as soon as tol is met: no margin left at the held-out k
+    assert plain.wave_error.max() > rp.AIM * TOL and held_plain.max() > rp.AIM * TOL
+    assert held[0] < held_plain[0] and aimed.poles_per_wave[0] > plain.poles_per_wave[0]
+
+
+def test_a_wave_that_cannot_reach_the_aim_keeps_the_fewest_poles_meeting_tol():
+    """An aim no order up to the cap reaches (1 % of tol within 17 poles): every wave is listed
+    in ``info["missed_aim"]`` and gets exactly the fit aimed at tol (the same poles; no FitError,
+    which stays for a miss of tol itself); an aim above tol or not positive is refused."""
+    far, _ = _refined_fit(aim=0.01 * TOL, max_poles=17)
+    plain, _ = _refined_fit(aim=TOL, max_poles=17)
+    assert far.info["missed_aim"] == [0, 1, 2]                 # the fitted waves (3 is 1's partner)
+    assert far.poles_per_wave.tolist() == plain.poles_per_wave.tolist()
+    np.testing.assert_allclose(far.wave_error, plain.wave_error, rtol=1e-12)
+    assert far.wave_error.max() <= TOL
+    for bad in (1.5 * TOL, 0.0, -TOL):
+        with pytest.raises(FitError, match="aim"):
+            _refined_fit(aim=bad)

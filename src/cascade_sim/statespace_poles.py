@@ -266,11 +266,15 @@ def _sum_wave_fits(fits: list, tol: float) -> rfa_poles.WaveFit:
     N = fits[0].n_waves
     poles = [np.concatenate([f.poles[n] for f in fits]) for n in range(N)]
     residues = [np.concatenate([f.residues[n] for f in fits]) for n in range(N)]
+    info = dict(fits[0].info)
+    # each term aimed at AIM × its share of tol: the sum's aim is AIM × tol, missed where a term missed
+    info["aim"] = rfa_poles.AIM * tol
+    info["missed_aim"] = sorted({n for f in fits for n in f.info.get("missed_aim", [])})
     return rfa_poles.WaveFit(
         k=fits[0].k, data=np.sum([f.data for f in fits], axis=0), A0=np.sum([f.A0 for f in fits], axis=0),
         A1=np.sum([f.A1 for f in fits], axis=0), A2=np.sum([f.A2 for f in fits], axis=0), poles=poles,
         residues=residues, proper=fits[0].proper, tol=tol, reflected=int(sum(f.reflected for f in fits)),
-        weights=fits[0].weights, info=dict(fits[0].info), check=fits[0].check, valid=fits[0].valid)
+        weights=fits[0].weights, info=info, check=fits[0].check, valid=fits[0].valid)
 
 
 #: between a table's points the fit may depart from the table's spline by this many tol

@@ -669,7 +669,15 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
     if "waves" in rep["motion"]:  # the complex-pole family: poles and worst error per wave
         out["method_used"] = "poles"
         out["tol"] = rf.tol
-        say(f"complex poles per travelling wave (tol {rf.tol:g} of each coefficient's max |Q| over k):")
+        aim = rep["motion"]["waves"].get("aim")
+        say(f"complex poles per travelling wave (tol {rf.tol:g} of each coefficient's max |Q| over k"
+            + (f"; the order aimed at {aim:.3g} at the fitted k, so that the model meets tol between them"
+               if aim is not None and aim < rf.tol else "") + "):")
+        for part in ("motion", "gust"):
+            missed = rep[part]["waves"].get("missed_aim") or []
+            if missed:
+                say(f"{part} waves {', '.join(map(str, missed))}: the aim is not reached up to the cap; "
+                    "the fewest poles meeting tol are used (less margin between the fitted k)")
         say(f"{'wave':>5s} {'beta':>8s} {'motion poles':>12s} {'error':>9s} {'at k':>7s} "
             f"{'gust poles':>10s} {'error':>9s} {'at k':>7s}")
         wm, wg = rep["motion"]["waves"], rep["gust"]["waves"]

@@ -31,8 +31,10 @@ imposed; after the fit every pole is checked to lie strictly in the left half pl
 (:class:`~cascade_sim.errors.FitError` otherwise).  Residues and A1, A2 (A0 when free) by
 linear least squares with the poles fixed.
 
-Order.  The fewest poles M_n (1, 2, ... up to ``max_poles``) whose fit meets ``tol`` on
-every entry of both waves of the pair: the error of entry e is |Q_fit − Q| at every
+Order.  The fewest poles M_n (1, 2, ... up to ``max_poles``) whose fit meets the aim
+:data:`AIM` × ``tol`` on every entry of both waves of the pair (the margin keeps the model
+within ``tol`` between the fitted k; a wave that cannot reach the aim keeps the best order
+meeting ``tol``): the error of entry e is |Q_fit − Q| at every
 fitted k, relative to that entry's largest |Q| over the fitted k (floored at a tenth of
 the wave's largest entry, so that a nearly vanishing coefficient is held to the wave's
 scale).  No order up to the cap meeting it raises FitError naming the wave, the k of the
@@ -77,6 +79,13 @@ __all__ = ["WaveFit", "fit_waves", "DEFAULT_TOL", "MAX_POLES", "DAMPING_FLOOR", 
 
 #: default tolerance: 1 % of each coefficient's largest |Q_β| over the fitted k
 DEFAULT_TOL = 0.01
+#: the order search aims at AIM × tol at the fitted k, so that the model meets tol between
+#: them too (the tolerance's claim is over k ≤ k_max, not at the points only).  Measured on
+#: fan14_supersonic's operator fit aimed at tol itself: 0.997 % at the gust grid's points and
+#: 1.05 % at held-out midpoints (wave 11, 0.0075 from its cut-on), a ratio of 1.053; the
+#: verification case ``fan14_supersonic_operator`` checks the held-out k.  A wave that
+#: cannot reach the aim up to the cap keeps the best order meeting tol (FitError only above tol).
+AIM = 0.9
 #: the most poles per wave
 MAX_POLES = 24
 #: the damping floor: every pole has Re a ≤ −DAMPING_FLOOR·|a|
@@ -346,7 +355,10 @@ class WaveFit:
     def report(self) -> dict:
         """Poles, states and errors per wave (JSON-ready: complex as [re, im])."""
         N = self.n_waves
+        aim = self.info.get("aim")
         return {"method": self.method, "tol": float(self.tol),
+                "aim": None if aim is None else float(aim),
+                "missed_aim": list(self.info.get("missed_aim", [])),
                 "poles_per_wave": self.poles_per_wave.tolist(),
                 "states_per_wave": self.wave_states.tolist(),
                 "states_per_blade": self.n_states,
@@ -822,7 +834,7 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
               tol: float = DEFAULT_TOL, max_poles: int = MAX_POLES, weights: ArrayLike | None = None,
               damping_floor: float = DAMPING_FLOOR, what: str = "motion", min_poles: int = 1,
               check: ArrayLike | None = None, scale: ArrayLike | None = None,
-              valid: ArrayLike | None = None) -> WaveFit:
+              valid: ArrayLike | None = None, aim: float | None = None) -> WaveFit:
     """Fit travelling-wave data wave by wave with complex poles (module docstring).
 
     Parameters
@@ -862,6 +874,11 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         everywhere, zero where not valid): the pair (n, N − n) is fitted on wave n's k at p = jk
         and wave N − n's at p = −jk, its local spacing (the poles' distance from the axis,
         :data:`RESOLVE`) the coarser of the two, its order cap from its own point count.
+    aim : float, optional
+        The error the order search aims at (default :data:`AIM` × ``tol``; ``tol`` itself: no
+        margin): the fewest poles meeting it, or, for a wave that cannot reach it up to the
+        cap, the fewest meeting ``tol``.  The waves that missed it are listed in
+        ``info["missed_aim"]``.
 
     Returns
     -------
@@ -878,6 +895,8 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         raise FitError(f"the {what} fit needs at least 4 increasing reduced frequencies k ≥ 0")
     if not (0 < tol < 1):
         raise FitError(f"tol must be a relative error in (0, 1), got {tol!r}")
+    if aim is not None and not (0 < aim <= tol):
+        raise FitError(f"the {what} fit's aim must be in (0, tol = {tol:.3g}], got {aim!r}")
     if not (isinstance(max_poles, (int, np.integer)) and 1 <= max_poles <= 64):
         raise FitError(f"max_poles must be an integer in [1, 64], got {max_poles!r}")
     if weights is not None and not callable(weights):
@@ -913,6 +932,8 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     pair_spacing = lambda kn, kq: (lambda x: np.maximum(np.interp(x, 0.5 * (kn[1:] + kn[:-1]), np.diff(kn)),
                                                        np.interp(x, 0.5 * (kq[1:] + kq[:-1]), np.diff(kq))))
     base_floor = int(floors.min())
+    aim = AIM * tol if aim is None else float(aim)
+    missed_aim: list = []
     for n in range(N // 2 + 1):
         p, H, s, w, self_conj, chk = _wave_problem(k, data, n, weights, check, scale_a, valid)
         if valid is not None:                # the pair's own points (fit_waves' valid)
@@ -930,13 +951,24 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         raised = lo_n > base_floor
         cap = max(1, (n_pts - n_unk) // 2 - 1)
 
-        def search(lo, top, g):
-            wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, tol, spacing, chk, top)
+        def search_to(lo, top, g, target):
+            wave = _Wave(p, H, s, w, a0, npoly, self_conj, damping_floor, comb, target, spacing, chk, top)
             got = _search_order(wave, min(lo, top), min(lo, top), g)
-            if got is None or got[0] > tol:       # missed: again with every relocation run to its end
+            if got is None or got[0] > target:    # missed: again with every relocation run to its end
                 wave.give_up = None
                 again = _search_order(wave, min(lo, top), min(lo, top), g)
                 if again is not None and (got is None or again[0] < got[0]):
+                    got = again
+            return got
+
+        def search(lo, top, g):
+            # the aim first; a wave that misses it up to the cap, the fewest poles meeting tol
+            got = search_to(lo, top, g, aim)
+            if aim < tol and (got is None or got[0] > aim):
+                missed_aim.append(n)
+                again = search_to(lo, top, g, tol)
+                if again is not None and again[0] <= tol and (got is None or got[0] > tol
+                                                             or again[1].size < got[1].size):
                     got = again
             return got, top
 
@@ -991,5 +1023,6 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
             P0[n], P1[n], P2[n] = A0w.real, A1w.real, A2w.real
     return WaveFit(k=k, data=data, A0=P0, A1=P1, A2=P2, poles=poles, residues=residues, proper=proper,
                    tol=tol, reflected=reflected, weights=None if weights is None else np.asarray(weights, float),
-                   info={"damping_floor": damping_floor, "max_poles": max_poles},
+                   info={"damping_floor": damping_floor, "max_poles": max_poles, "aim": aim,
+                         "missed_aim": sorted(set(missed_aim))},
                    check=None if check is None else np.asarray(check, bool), valid=valid)
