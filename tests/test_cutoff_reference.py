@@ -198,8 +198,8 @@ def ss_fit_source(fit):
 @pytest.mark.parametrize("kr, wave, wave_err, mach, dzeta, est", [
     (0.3, 11, 2.2e-3, 1.9e-8, 8.2e-6, 2.8e-6),
     (0.495, 9, 1.7e-3, 2.0e-6, 1.8e-5, 4.5e-4),
-    (0.7, 7, 1.7e-3, 1.1e-5, 1.4e-4, 2.1e-4),
-    (1.2, 2, 4.3e-4, 1.4e-4, 4.7e-5, 1.3e-5)])
+    (0.7, 7, 1.7e-3, 1.1e-5, 1.3e-4, 1.9e-4),
+    (1.2, 2, 3.0e-4, 1.4e-4, 5.4e-6, 5.2e-6)])
 def test_fan14_cutoff_wave_impulse_response_against_the_table(fan14, patch03, kr, wave, wave_err, mach, dzeta,
                                                              est):
     """The state space's impulse response of the cut-off wave (rotor_statespace, input
@@ -207,9 +207,9 @@ def test_fan14_cutoff_wave_impulse_response_against_the_table(fan14, patch03, kr
     exponential) against the fit-free Bromwich inversion of the TABLE's H_n (Δk 2.5e-4,
     k_max 5.5; at k_R 0.3 with the operator across the cut-off, as in the test above: the
     table's spline alone gives Δζ 3.7e-4 there), τ = ω_R t ≤ 150 (~24 periods).  Measured on the
-    630-state fit (the parameters, docs/compressible.md), k_R 0.495 on the 756-state one of the
-    cut-off floor (its wave pair 5/9 at 30 poles; 2.9e-3, 2.0e-6, 9.2e-5, 7.6e-4 before; the other
-    three waves' pairs are fitted bit for bit as before):
+    current 756-state fit (the cut-off floor's, the order aimed at 0.9 tol, rfa.poles.AIM; the
+    parameters, docs/compressible.md): k_R 0.3 and 0.495 as on the fit before the aim, k_R 0.7
+    1.4e-4 / 2.1e-4 and k_R 1.2 4.3e-4 / 4.7e-5 / 1.3e-5 before it (wave_err / dzeta / est):
     ``wave_err`` max|Δy|/max|y| over τ ≥ 2π; ``mach`` the same for the Bromwich inversion of
     the fit's own Q at complex p (the inversion's error: the Ω⁻⁴ truncation at Ω_max = 5.5V);
     ``dzeta`` the damping from both responses by one estimator (matrix pencil, order 6,
@@ -244,10 +244,10 @@ def test_fan14_cutoff_modes_against_the_branch_point_expansion(fan14, patch03):
 
     k_R 0.3 (unstable): it agrees with the Poisson root of the test above from the same samples
     (measured 1.3e-5 in Re s; over w 0.015-0.05 and orders 5-7 within 1.6e-5 of each other).
-    k_R 1.2, wave 2 (stable, |g|/d 0.39): state space against it |Δζ| 7.5e-5, |Δf|/f 8.2e-6
-    (measured on the 630-state fit, unchanged on the 756-state one of the cut-off floor, wave 2's
-    pair being fitted bit for bit; over w 0.03-0.05, orders 3-7: 7.5-7.6e-5, 7.4-8.1e-6; the
-    644-state fit gave 1.2-1.4e-5, 6.1-6.2e-5): issue 22's target met.  The state space's
+    k_R 1.2, wave 2 (stable, |g|/d 0.39): state space against it |Δζ| 4.2e-5, |Δf|/f 1.1e-5
+    (measured on the current 756-state fit, the order aimed at 0.9 tol; 7.5e-5 / 8.2e-6 before
+    the aim, on the 630- and 756-state fits, over w 0.03-0.05, orders 3-7: 7.5-7.6e-5,
+    7.4-8.1e-6; the 644-state fit gave 1.2-1.4e-5, 6.1-6.2e-5): issue 22's target met.  The state space's
     root is the reference's moved by c·ΔQ/D′ with ΔQ = Q_fit − Q at the root (measured to
     9e-7): what differs is the fit's value there, not the notion of the root.  (k_R 0.7 and
     0.495, measured, docs/compressible.md: 1.5-1.8e-4 / 2.2-2.5e-4, met; and, before the cut-off

@@ -53,10 +53,9 @@ def _grid():
 
 def test_a_wave_refused_over_a_band_leaves_the_other_waves_their_points_and_tol_there():
     """With per-wave data every other wave keeps the band's points (its cut-on 0.7 among them)
-    and its fit is within 1 % of the closed form at the 207 held-out k (measured per wave 0.99 %,
-    0.86 %, 0.47 %, 0.84 %, 8-17 poles: the same as with no refusal at all in
-    tests/test_fit_refinement.py, whose order search stops at the first order within tol, so the
-    margin is the fit's own); without them (the whole k refused) wave 0 loses its cut-on's 15
+    and its fit is within 1 % of the closed form at the 207 held-out k (measured per wave 0.62 %,
+    0.86 %, 0.48 %, 0.84 %, 10-17 poles, the order aimed at rp.AIM × tol at the points: about
+    the same as with no refusal at all in tests/test_fit_refinement.py); without them (the whole k refused) wave 0 loses its cut-on's 15
     points and misses by far (measured 20.9 % at k 0.70008: the proof the check can fail).  The
     refused wave's own fit meets tol at every held-out k outside the band (no data inside)."""
     src = SqrtCascade()

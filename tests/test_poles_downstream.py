@@ -102,8 +102,8 @@ def _reference(m, eo, f):
 @pytest.mark.parametrize("mistuning", [0.0, 0.02], ids=["tuned", "mistuned_alternate_2pct"])
 def test_fan14_wakes_match_the_frequency_domain_response(mistuning):
     # EO 3 at its resonance (cs.response's peak of the g = 0.1 variant: 195 Hz) and EO 5 off it
-    # (150 Hz, peak 180 Hz).  Measured (this branch): tuned 0.21 % / 0.14 %, mistuned
-    # (alternate ±2 % stiffness) 0.83 % / 0.15 % (worst blade).
+    # (150 Hz, peak 180 Hz).  Measured (the order aimed at 0.9 tol, rfa.poles.AIM): tuned
+    # 0.17 % / 0.30 %, mistuned (alternate ±2 % stiffness) 0.79 % / 0.32 % (worst blade).
     m = _variant("fan14_damped.toml", 0.1, mistuning)
     peak = cs.response(m, engine_order=3, sweep_hz=np.linspace(180.0, 210.0, 61), dof="torsion")
     assert peak["tuned_peak_frequency_hz"] == pytest.approx(195.0, abs=1.0)
@@ -117,7 +117,8 @@ def test_fan14_wakes_match_the_frequency_domain_response(mistuning):
 def test_compressor24_m07_wakes_match_the_frequency_domain_response():
     # 2 DOF, subsonic operator (M 0.7), tuned, g = 0.1: EO 4 at its torsion resonance (peak of
     # cs.response 306 Hz) and EO 3 at 200 Hz, off the resonances (its peak 260 Hz).
-    # Measured (this branch): 0.31 % and 0.99 % (worst of 24 blades).
+    # Measured (the order aimed at 0.9 tol, rfa.poles.AIM): 0.07 % and 0.64 % (worst of 24
+    # blades; 0.31 % and 0.99 % aimed at tol itself).
     m = _variant("compressor24_m07.toml", 0.1)
     cases = [(4, 306.0), (3, 200.0)]
     amps, _ = _wake_run(m, cases, 0.1, 2e-5)

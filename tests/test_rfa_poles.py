@@ -214,7 +214,8 @@ def _moment_response(rotor, fit, ks):
 def test_fan14_moment_response_matches_table(fan14):
     """Frequency response of the realised blade-coordinate aero model (travelling-wave torsion,
     moment output) against πρU²b²·k²ℓ_αα(β, k) of the table at its points k ≤ 1.5, worst wave
-    (issue 22; roger-opt with 4 lags: 85 %, this fit: 0.99 % measured)."""
+    (issue 22; roger-opt with 4 lags: 85 %, this fit: 0.86 % measured, 0.99 % before the order's
+    aim of 0.9 tol, rfa.poles.AIM)."""
     rotor, src, fit = fan14
     ks = fit.motion_grid.k_source[fit.motion_grid.k_source <= 1.5]
     beta = 2 * np.pi * np.arange(14) / 14
@@ -300,14 +301,16 @@ def test_fan14_statespace_against_g_method(fan14):
     aerodynamic term in the decay rate g = Re p, and that is most of last session's gap:
     ss against p-k 1.1e-2 / 1.5e-3 / 4.0e-3 in ζ at k_R 0.3 / 0.7 / 0.5 (all 14 modes; measured
     on the 630-state fit), against the g-method on the modes below 1.1e-4 / 4.3e-5 / 6.6e-5
-    (8.8e-5 / 4.3e-5 / 6.7e-5 on the 756-state fit of the cut-off floor).
+    (8.8e-5 / 4.3e-5 / 6.7e-5 on the 756-state fit of the cut-off floor; 1.5e-4 / 2.0e-5 / 5.0e-5
+    since the order aims at 0.9 tol, rfa.poles.AIM: two waves' orders fell by one or two, two rose).
 
     The series about jk converges only within the distance d to the wave's nearest acoustic
     cut-off (a square-root branch point on the axis, cut_on_k in closed form from the cascade
     the table was generated from, models/supersonic/fan14_supersonic.toml).  Modes with
     |g| ≤ 0.2·d (the third-order term ≲ 1 %) must meet |Δζ| ≤ 2e-4 and |Δf|/f ≤ 1e-3
-    (measured on those 13 of 14 per k_R: 1.1e-4 / 1.6e-4, 6.6e-5 / 7.9e-5, 4.3e-5 / 2.6e-4,
-    1.4e-5 / 1.7e-5 at k_R 0.3 / 0.5 / 0.7 / 1.2).  One mode per k_R lies nearer (measured:
+    (measured on those 13 of 14 per k_R on the 630-state fit: 1.1e-4 / 1.6e-4, 6.6e-5 / 7.9e-5,
+    4.3e-5 / 2.6e-4, 1.4e-5 / 1.7e-5 at k_R 0.3 / 0.5 / 0.7 / 1.2; on the current one, the order
+    aimed at 0.9 tol: 1.5e-4 / 1.7e-4, 5.0e-5 / 1.2e-4, 2.0e-5 / 5.8e-5, 1.5e-5 / 1.7e-5).  One mode per k_R lies nearer (measured:
     k_R 0.3 wave 11, |g|/d 0.33, Δζ 4.8e-4, Δf/f 9.6e-4; 0.5 wave 9, whose g-method root runs
     onto its cut-off at k 0.5066, 9.0e-3 / 7.8e-3 (against p-k 4.7e-4 / 5.7e-3); 0.7 wave 7,
     |g|/d 0.64, 1.6e-5 / 2.2e-4; 1.2 wave 2, |g|/d 0.39, 6.5e-5 / 3.0e-6): there the g-method
