@@ -70,7 +70,7 @@ def fan14_fits(tmp_path_factory):
         off = cs.fit(FAN14, cutoff_poles=1)
         after_api = (list(calls), len(list((d / "fits").glob("*.npz"))))
     return {"on": on, "off": off, "rc": rc, "json": json.loads(js.read_text()),
-            "counts": (after_on, after_cli, after_api)}
+            "counts": (after_on, after_cli, after_api), "cache": d / "fits"}
 
 
 def test_the_floor_off_is_the_tolerance_fit_on_the_cut_off_pair_only(fan14_fits):
@@ -206,3 +206,22 @@ def test_real_root_families_ignore_it_as_they_ignore_tol(recwarn):
                 a, b = getattr(f, part), getattr(ref, part)
                 for name in ("A0", "A1", "A2", "lag_roots", "D"):
                     assert np.array_equal(getattr(a, name), getattr(b, name)), (method, part, name)
+
+
+def test_the_report_states_the_order_s_aim(fan14_fits, capsys, monkeypatch):
+    """The order is searched to rfa.poles.AIM × tol at the fitted k (the margin that keeps the
+    model within tol between them): the JSON states the aim and the waves that missed it (none on
+    fan14: every wave within the aim), and ``fit`` prints it (read from the fixture's cache)."""
+    from cascade_sim.rfa.poles import AIM
+
+    j = fan14_fits["json"]
+    for part in ("motion", "gust"):
+        w = j["fits"][part]["waves"]
+        assert w["aim"] == pytest.approx(AIM * j["tol"]) and w["missed_aim"] == []
+        assert max(w["wave_error"]) <= w["aim"]
+    monkeypatch.setenv("CASCADE_SIM_FIT_CACHE_DIR", str(fan14_fits["cache"]))
+    monkeypatch.delenv(fitcache.ENV_OFF, raising=False)
+    assert main(["fit", FAN14, "--cutoff-poles", "1"]) == 0
+    out = capsys.readouterr().out
+    assert f"the order aimed at {AIM * j['tol']:.3g} at the fitted k" in out
+    assert "the aim is not reached" not in out
