@@ -332,7 +332,9 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
     tol : float, optional
         Relative accuracy of every wave (default 0.01: 1 % of each coefficient's largest
         |Q_β| over the fitted k, see :mod:`cascade_sim.rfa.poles`); the fewest poles per wave
-        meeting it are used, and no order up to ``max_poles`` meeting it raises FitError.
+        meeting :data:`~cascade_sim.rfa.poles.AIM` × tol at the fitted k are used (so that the
+        model meets tol between them too; a wave that cannot reach that, the fewest meeting tol),
+        and no order up to ``max_poles`` meeting tol raises FitError.
     k, k_max, exact_k0, steady, noise, k_points
         As :func:`cascade_sim.statespace.fit_rotor_aero`.
     gust_k_max : float, optional

@@ -308,7 +308,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "otherwise poles: complex poles per travelling wave, docs/compressible.md)")
     ft.add_argument("--tol", type=float, default=None,
                     help="relative accuracy per wave of auto/poles fits (default 0.01: 1 %% of each "
-                         "coefficient's max |Q| over k); the fewest poles meeting it are used")
+                         "coefficient's max |Q| over k); the fewest poles meeting 0.9 of it at the fitted "
+                         "k are used, so that the model meets it between them too")
     ft.add_argument("--cutoff-poles", type=_pole_count, default=None, metavar="N",
                     help="the auto/poles fit's cut-off floor: at least N poles (1-64, default 30; 1: off) "
                          "for a wave pair one of whose blade modes sits on its acoustic cut-on at the "
