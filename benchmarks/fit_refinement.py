@@ -7,7 +7,7 @@ interleaved repeats on one core (OPENBLAS_NUM_THREADS=1):
 * ``uniform``: the operator's grid_refinement switched off on the instance (the default grid
   of 41 + 8 motion and 61 + 8 gust points, what main fitted before the refinement);
 * ``refined``: the default, the grid refined at every cut-on of every wave
-  (:func:`cascade_sim.fitdata.refine_grid`, the operator's geometric offsets).
+  (:func:`cascade_sim.fitrefine.refine_grid`, the operator's geometric offsets).
 
 Each fit's process CPU time is split into the operator's own evaluations (the time inside
 ``SupersonicCascade.k2l``, wrapped on the instance) and the rest (the fit: order search, AAA,
@@ -44,7 +44,7 @@ MODEL = Path(__file__).resolve().parents[1] / "models" / "supersonic" / "fan14_s
 def _one(rotor, model, refined: bool) -> dict:
     src = make_source(model)
     if not refined:
-        src.grid_refinement = None              # the uniform grid (fitdata.refinement_offsets)
+        src.grid_refinement = None              # the uniform grid (fitrefine.refinement_offsets)
     spent = {"cpu": 0.0, "calls": 0, "points": 0}
     inner = src.k2l
 

@@ -57,7 +57,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("statespace/rfa", ("cascade_sim.statespace", "cascade_sim.statespace_poles",
                         "cascade_sim.rotorfit", "cascade_sim.cutoff_order", "cascade_sim.speedfit", "cascade_sim.rfa",
                         "cascade_sim.fitcache",
-                        "cascade_sim.fitdata")),
+                        "cascade_sim.fitdata", "cascade_sim.fitrefine", "cascade_sim.fitrefusals")),
     ("rotor", ("cascade_sim.rotor",)),
     ("config", ("cascade_sim.config", "cascade_sim.config_blade", "cascade_sim.config_values")),
     ("aero/structure", ("cascade_sim.aero", "cascade_sim.structure", "cascade_sim.limits")),

@@ -249,7 +249,7 @@ def motion_grid(rotor: Rotor, source: AeroSource, k: ArrayLike | None, k_max: fl
         The k = 0 handling passed to :func:`fitdata.fit_grid`.
     refine : bool
         Refine an operator's default grid at its acoustic branch points, every wave of the
-        rotor (:func:`fitdata.refine_grid`; the complex-pole family).
+        rotor (:func:`fitrefine.refine_grid`; the complex-pole family).
 
     Returns
     -------
@@ -282,7 +282,7 @@ def gust_grid(source: AeroSource, gust_k_max: float | None, default_k_max: float
         The k = 0 handling passed to :func:`fitdata.fit_grid`.
     beta : ndarray, optional
         The rotor's interblade phases: refine an operator's grid at its branch points
-        (:func:`fitdata.refine_grid`).
+        (:func:`fitrefine.refine_grid`).
     refine_step : float, optional
         The refinement's h (the motion grid's, so that both grids share their refinement points).
 

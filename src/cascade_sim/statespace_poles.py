@@ -19,9 +19,9 @@ A compressible source (Mach > 0: an operator, or a table whose metadata states i
 number, ``# mach = ...``) goes straight to the complex-pole fit, without the real-root trial
 (fan14's table: 0.6 s of a 1.6 s ``fit``); a table that does not say keeps the trial.
 
-An operator that asks for it (``grid_refinement``, :func:`cascade_sim.fitdata.refinement_offsets`)
+An operator that asks for it (``grid_refinement``, :func:`cascade_sim.fitrefine.refinement_offsets`)
 has its grid refined at its acoustic branch points, every wave (every station of a strip
-source; :func:`cascade_sim.fitdata.refine_grid`): a strip source with its offsets, the
+source; :func:`cascade_sim.fitrefine.refine_grid`): a strip source with its offsets, the
 supersonic cascade (fan14_supersonic) with points graded geometrically towards each cut-on.
 A strip source is fitted term by term of the strip sum (:func:`_fit_station_terms`).  The
 subsonic cascade (compressor24_m07) keeps the uniform grid: refined, its fit met tol at 2.2×
@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cutoff_order, fitdata, limits
+from . import cutoff_order, fitdata, fitrefine, fitrefusals, limits
 from .rfa import poles as rfa_poles
 from .rfa.continuation import continuation_at_zero
 from .aero.source import AeroSource
@@ -126,7 +126,7 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
     fitted term by term (:func:`_fit_station_terms`).  ``memo`` keeps the source's rows at
     every k evaluated (the motion and gust grids of an operator share their refinement
     points).  Returns (fit, grid): the grid less the points the source refused
-    (:func:`cascade_sim.fitdata.evaluate_on_grid`)."""
+    (:func:`cascade_sim.fitrefusals.evaluate_on_grid`)."""
     parts = source.station_parts() if hasattr(source, "station_parts") and _compressible(source) else [source]
     memo = {} if memo is None else memo
     # an operator whose waves are solved independently gives each wave that passed (per-wave data)
@@ -166,7 +166,7 @@ def _fit_part(rotor: Rotor, source: AeroSource, grid: FitGrid, cols: slice, prop
         got = memo.get(float(kk))
         return (got[0][..., cols], got[1]) if isinstance(got, tuple) else None
 
-    grid, qk = fitdata.evaluate_on_grid(data, grid, partial=partial if masked else None)
+    grid, qk = fitrefusals.evaluate_on_grid(data, grid, partial=partial if masked else None)
     qs = np.swapaxes(qk, 0, 1)                                             # (S, n_k, N, R, c)
     args = (grid, proper, exact_k0, zero_cols, noise, what, max_poles, damping_floor, weights)
     if len(parts) > 1:
@@ -201,7 +201,7 @@ def _fit_data(q, tol, grid, proper, exact_k0, zero_cols, noise, what, max_poles,
             q0 = None
             if weights is None and not noise:        # an interpolant would follow the noise
                 # on the base grid: an interpolant of the lowest points does not follow the
-                # square-root corners the refinement points resolve (fitdata.refine_grid)
+                # square-root corners the refinement points resolve (fitrefine.refine_grid)
                 base = ~np.isin(grid.k_source, np.asarray(grid.refinement, dtype=float))
                 if whole is not None:
                     base &= whole
@@ -365,7 +365,7 @@ def fit_rotor_poles(rotor: Rotor, source: AeroSource, tol: float | None = None, 
     check_noise(noise)
     d = rotor.n_dof
     # the grid is refined at the branch points of a source that asks for it (module docstring)
-    refine = fitdata.refinement_offsets(source) is not None
+    refine = fitrefine.refinement_offsets(source) is not None
     mgrid, explicit = motion_grid(rotor, source, k, k_max, k_points, steady, refine=refine)
     memo: dict = {}
     floors, cutoff = cutoff_order.cutoff_floors(rotor, source, rotor.n_blades, k_grid=mgrid.k_source,

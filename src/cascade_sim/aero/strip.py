@@ -59,7 +59,7 @@ class StripSource:
 
     modal = True
     #: a complex-pole fit refines this source's grid at its branch points (every station's),
-    #: k_c ± (0.03, 0.12, 0.4)·h (:func:`cascade_sim.fitdata.refinement_offsets`)
+    #: k_c ± (0.03, 0.12, 0.4)·h (:func:`cascade_sim.fitrefine.refinement_offsets`)
     grid_refinement = "strip"
 
     def __init__(self, sections: Sequence[AeroSource], stations, semi_chord: float, span: float) -> None:

@@ -253,7 +253,7 @@ class SupersonicCascade(AeroSource):
 
     phase_independent = False
     #: a complex-pole fit refines this operator's grid at its acoustic cut-offs (``branch_points``)
-    #: with points graded towards each (:func:`cascade_sim.fitdata.refinement_offsets`)
+    #: with points graded towards each (:func:`cascade_sim.fitrefine.refinement_offsets`)
     grid_refinement = "geometric"
 
     def __init__(self, gap_chord: float, stagger_deg: float, mach: float, elastic_axis: float = 0.0,

@@ -3,7 +3,7 @@
 ``models/supersonic/fan14_supersonic.toml`` (no table: the supersonic flat-plate cascade,
 ~0.1-0.6 s per reduced frequency) fitted by ``cs.fit(path, method="auto")`` on the
 operator's default grid, refined at the acoustic cut-ons of its waves
-(:func:`cascade_sim.fitdata.refine_grid` with the operator's geometric offsets; complex poles
+(:func:`cascade_sim.fitrefine.refine_grid` with the operator's geometric offsets; complex poles
 per wave, issue 22; the k = 0 value is the AAA
 continuation across p = 0, :mod:`cascade_sim.rfa.continuation`, since the operator has no
 steady solution at β = 0).  Every number is checked against the operator evaluated afresh,
@@ -31,7 +31,7 @@ import warnings
 
 import numpy as np
 
-from ..fitdata import evaluate_points
+from ..fitrefusals import evaluate_points
 from .cases_statespace import compressible_available, wave_response_errors
 from .registry import Outcome, Row, case
 
