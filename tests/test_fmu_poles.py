@@ -1,4 +1,4 @@
-"""Issue 22 item 4/5/6: the FMU of the seed's fan with its complex-pole fit (one coupled block in blade coordinates, 644 states with the fit of this writing).
+"""Issue 22 item 4/5/6: the FMU of the seed's fan with its complex-pole fit (one coupled block in blade coordinates, 756 states with the current fit (the cut-off floor, the order aimed at 0.9 tol)).
 
 models/fan14_damped.toml (fan14 with g = 0.02, stable), the fit ``method = "auto"`` picks
 (complex poles per travelling wave, realised in blade coordinates), exported as FMI 2.0 and
@@ -19,7 +19,8 @@ models/fan14_damped.toml (fan14 with g = 0.02, stable), the fit ``method = "auto
   bitwise (the modal coordinates are restored into the same form);
 - at another flow (U 0.8×, ρ 0.9×, set before initialisation) against the rebuilt model:
   the shipped form does not fit that A, so the C core takes its own path (decomposition in C
-  or the dense Φ, Γ), the bound and reason of tests/test_fmu_rotor.py (1e-8); the lag poles
+  or the dense Φ, Γ), the reason of tests/test_fmu_rotor.py, its bound evaluated for this
+  model (1e-7; measured 1.15e-8); the lag poles
   scale with U/b in the parametric FMU as in rotor_statespace;
 - model exchange (CVode, rtol 1e-10) on a step response against the exact one: 5e-6, the
   bound of tests/test_fmu_rotor.py (the integrator's global error; measured 4.8e-7).
@@ -59,7 +60,11 @@ MODEL = Path(__file__).resolve().parents[1] / "models" / "fan14_damped.toml"
 DT = 2.5e-4          # communication step (20 a torsion period)
 STEP = DT / 4        # the FMU's ZOH step
 NT = 401             # 0.1 s
-RTOL_CS = 1e-8       # another flow: the C core's own path (tests/test_fmu_rotor.py's bound)
+#: another flow: the C core's own path.  tests/test_fmu_rotor.py's reason, its bound evaluated for
+#: this model: n_steps·ε·‖AΔ‖₁·cond(V) = 1604 · 2.2e-16 · 102 · 4.7e3 = 1.7e-7 (the rebuilt
+#: 756-state A at U 0.8×, ρ 0.9×; measured 1.15e-8 on the current fit, the order aimed at 0.9
+#: tol, against its 1e-8 for the smaller, better scaled rotor there); a wrong monomial gives > 1e-2
+RTOL_CS = 1e-7
 RTOL_MODAL = 1e-10   # the shipped modal form against the march and the dense expm (module docstring)
 
 
