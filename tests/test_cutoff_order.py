@@ -128,12 +128,15 @@ def test_fit_waves_per_wave_floor_raises_only_that_pair():
         fit_waves(k, data, A0=data[0], min_poles=0)
 
 
-def test_compressor24_m07_is_fitted_as_before():
-    # The subsonic operator's near-cut-on roots (five waves at the design point) are on its
-    # uniform grid (every 0.05: 0-4 points within d): listed unresolved, nothing raised, the
-    # fit bit for bit the same as with the rule off.  The rule-on fit is the default fit, which
-    # the session's fit cache holds once any test made it (test_rfa_poles's m07 fixture; a cached
-    # fit is bit for bit the computed one, test_fitcache.py); the rule-off one is computed.
+def test_compressor24_m07_raises_the_waves_whose_resonance_its_refined_grid_resolves():
+    # The subsonic operator's near-resonance roots (five waves at the design point: 3, 6, 7, 8,
+    # 22) were on its former uniform grid (every 0.05: 0-4 points within d) and listed
+    # unresolved; on the grid refined at its resonances (SubsonicCascade.grid_refinement) each
+    # has at least MIN_POINTS points within d, so the rule raises exactly those pairs to
+    # CUTOFF_POLES and fits every other wave bit for bit as with the rule off (its documented
+    # property); the gust has no floor.  The rule-on fit is the default fit, which the session's
+    # fit cache holds once any test made it (test_rfa_poles's m07 fixture; a cached fit is bit
+    # for bit the computed one, test_fitcache.py); the rule-off one is computed.
     m = load_model(MODELS / "compressor24_m07.toml")
     rotor = Rotor.from_model(m)
     with warnings.catch_warnings():
@@ -141,8 +144,14 @@ def test_compressor24_m07_is_fitted_as_before():
         on = ss.fit_rotor_aero(rotor, make_source(m))
         off = ss.fit_rotor_aero(rotor, make_source(m), cache=False, cutoff_poles=1)
     cut = on.motion.info["cutoff"]
-    assert cut["raised"] == [] and sorted(u["wave"] for u in cut["unresolved"]) == [3, 6, 7, 8, 22]
-    assert all(u["points"] < MIN_POINTS for u in cut["unresolved"])
-    for a, b in ((on.motion, off.motion), (on.gust, off.gust)):
-        assert all(np.array_equal(x, y) for x, y in zip(a.poles, b.poles))
-        assert all(np.array_equal(x, y) for x, y in zip(a.residues, b.residues))
+    assert cut["raised"] == [3, 6, 7, 8, 22] and cut["unresolved"] == [], cut
+    N = rotor.n_blades
+    pairs = {w for n in cut["raised"] for w in (n, (-n) % N)}
+    m_on, m_off = on.motion.poles_per_wave, off.motion.poles_per_wave
+    assert np.all(m_on[sorted(pairs)] >= CUTOFF_POLES), m_on
+    assert np.all(m_off[sorted(pairs)] < CUTOFF_POLES), m_off
+    for n in sorted(set(range(N)) - pairs):
+        assert np.array_equal(on.motion.poles[n], off.motion.poles[n]), n
+        assert np.array_equal(on.motion.residues[n], off.motion.residues[n]), n
+    for x, y in zip(on.gust.poles, off.gust.poles):
+        assert np.array_equal(x, y)

@@ -22,6 +22,7 @@ from cascade_sim.stability.statespace_eigen import statespace_eigen
 from cascade_sim.aero import make_source
 from cascade_sim.config import load_model
 from cascade_sim.errors import FitError, FitWarning
+from cascade_sim.fitdata import evaluate_points
 from cascade_sim.stability.flutter import pk
 from cascade_sim.rotor import Rotor
 from cascade_sim import statespace_poles as ss_poles
@@ -408,48 +409,93 @@ def _remembering(src):
     return out
 
 
-def test_m07_fit_within_tolerance_of_operator(m07):
-    """Per-wave error ≤ 1 % against the subsonic operator re-evaluated at the fit's points."""
+def _m07_held_out(rotor, src, fit):
+    """k the m07 fit did not see: every 6th midpoint of its motion grid, less those on a
+    resonance (the midpoint of the innermost refinement pair is k_c itself, where a mode is
+    exactly at cut-off and the linear theory is singular: the operator refuses k_c, or gives
+    the square-root corner's tip, which no finite rational model reaches), and k_c ± 5e-4,
+    1.5e-3, 5e-3 of every 3rd resonance of every wave."""
+    km = fit.motion_grid.k_source
+    cuts = src.branch_points(2 * np.pi * np.arange(rotor.n_blades) / rotor.n_blades, float(km.max()))
+    kc = np.unique(np.concatenate(cuts))
+    mid = (0.5 * (km[1:] + km[:-1]))[::6]
+    mid = mid[np.min(np.abs(mid[:, None] - kc[None, :]), axis=1) > 1e-6]
+    near = (kc[::3, None] + np.array([-5e-3, -1.5e-3, -5e-4, 5e-4, 1.5e-3, 5e-3])[None, :]).ravel()
+    near = near[(near > 0) & (near < km.max())]
+    return mid, near
+
+
+def test_m07_fit_within_tolerance_of_operator_at_and_between_its_points(m07):
+    """Issue 22 item 5 on compressor24_m07: per wave ≤ 1 % of each entry's largest |Q| against the
+    subsonic operator re-evaluated, motion and gust, at every 4th of the fit's own motion points
+    and at k it did not see (:func:`_m07_held_out`).  Measured on the grid refined at the
+    resonances (143 points, 90 midpoints, 70 k next to the resonances): 0.82 % / 0.88 % at the
+    points, 0.79 % / 0.88 % at the midpoints, 0.59 % / 0.70 % next to the resonances (motion /
+    gust; the gust's own points are those of its grid, so the motion points are held out for
+    it).  On the former uniform grid (every 0.05; the same selection, 12 / 8 / 66 k) the fit met
+    tol at its points and missed between them: 6.8 % / 2.5 % at the midpoints, 39 % / 39 % next to
+    the resonances (16.8 % / 22.3 % over every midpoint): what the refinement is for, and how
+    this test fails."""
     rotor, src, fit = m07
     assert isinstance(fit, WaveRotorFit)
-    ks = fit.motion_grid.k_source
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        data = rotor.aero_rows(src, ks, leading_edge_gust=True)[..., :2]
-    err = np.abs(fit.motion.evaluate(1j * ks) - data) / rp.wave_error_scale(data)[None]
-    assert err.max() <= 0.01
     assert fit.motion.n_states == 2 * fit.motion.n_lags        # two input columns: 2 states per pole
+    d = rotor.n_dof
+    mid, near = _m07_held_out(rotor, src, fit)
+    pts = fit.motion_grid.k_source[::4]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                        # the operator's resonance-proximity note
+        k, q, refused = evaluate_points(lambda x: rotor.aero_rows(src, x, leading_edge_gust=True),
+                                        np.concatenate([pts, mid, near]))
+    assert len(refused) <= 2, refused                          # an exact resonance at most
+    for f, cols in ((fit.motion, slice(0, d)), (fit.gust, slice(d, d + 1))):
+        scale = rp.wave_error_scale(f.data)                    # the fit's own measure (fit_waves)
+        err = np.abs(f.evaluate(1j * k) - q[..., cols]) / scale[None]
+        err = err.reshape(k.size, rotor.n_blades, -1).max(axis=2)
+        for name, sel in (("points", np.isin(k, pts)), ("midpoints", np.isin(k, mid)), ("near", np.isin(k, near))):
+            assert err[sel].max() <= 0.01, (f.proper, name, err[sel].max())
+            assert sel.sum() >= 60, (name, sel.sum())            # the held-out set described above
 
 
 def test_m07_mistuned_statespace_against_pk(m07):
     """The mistuned 2-DOF rotor (k_R 0.52): p-k of the fitted model against p-k on the operator
-    for all 48 modes but the one at the acoustic resonance the operator warns about (where the
-    operator's coefficients are singular, the mode the operator's p-k calls unstable at
-    ζ = −0.004 and the fit, smooth there, −0.01 — measured), and the state-space roots against
-    p-k for the lightly damped modes (ζ < 0.02: p-k evaluates Q at p = jk, so it is only
-    first-order accurate in the damping; measured |Δζ| up to 2e-2 on the modes damped at 0.08,
-    1.5e-4 on the five lightly damped ones)."""
+    for all 48 modes, and the state-space roots against p-k of the fit for the lightly damped
+    modes (ζ < 0.02: p-k evaluates Q at p = jk, so it is only first-order accurate in the
+    damping; measured |Δζ| up to 2e-2 on the modes damped at 0.08) clear of an acoustic
+    resonance (|g| ≤ 0.2·d, d to the nearest resonance of a wave holding ≥ 1 % of the mode:
+    the g-method test's criterion, for the same reason: the first-order step from p = jk does
+    not reach across a branch point).
+
+    Measured on the fit of the refined grid (SubsonicCascade.grid_refinement): the two p-k
+    within 1.8e-4 in ζ and 1.9e-4 in f on all 48, the resonant mode (wave 7, d 0.0016, ζ −0.004)
+    included (on the former uniform grid the fit, smooth there, put it at −0.01 and the others
+    within 1.3e-3); the 5 clear light modes 1.5e-4 / 3.6e-4; the resonant one, near, 3.4e-3 (p-k's
+    own error there, not checked).  Bounds: issue 22's 2e-4 / 1e-3."""
+    from cascade_sim.cutoff_order import CUT_ON_RATIO
+    from cascade_sim.stability.gmethod import MIN_K, REL_STEP
+    from cascade_sim.verification.compressible import STEP_RATIO, singularity_distance, wave_shares
+
     rotor, src, fit = m07
     fs = FitSource(fit)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ref = pk(rotor, src).s
-        fitpk = pk(rotor, fs).s
+        fitpk = pk(rotor, fs)
         e = statespace_eigen(ss.rotor_statespace(rotor, fit), rotor, fs).s
-    y = _match(fitpk, ref)
+    y = _match(fitpk.s, ref)
     dz = np.abs(-y.real / np.abs(y) + ref.real / np.abs(ref))
     df = np.abs(y.imag - ref.imag) / ref.imag
-    worst = np.argmax(dz)
-    keep = np.arange(ref.size) != worst
-    # measured on the other 47: |Δζ| ≤ 1.3e-3, |Δf|/f ≤ 1.3e-3 (1 % per wave of the fit, the
-    # fewest poles meeting it; the two worst next to the resonant mode)
-    assert dz[keep].max() <= 2e-3 and df[keep].max() <= 2e-3, (np.sort(dz)[-3:], np.sort(df)[-3:])
-    z = _match(e, fitpk)
-    light = (-fitpk.real / np.abs(fitpk) < 0.02) & (fitpk != y[worst])   # the resonant mode aside
-    dz2 = np.abs(-z.real / np.abs(z) + fitpk.real / np.abs(fitpk))[light]
-    df2 = (np.abs(z.imag - fitpk.imag) / fitpk.imag)[light]
-    # issue 22's target on these modes (measured 1.5e-4 and 8e-4)
+    assert dz.max() <= 2e-4 and df.max() <= 1e-3, (np.sort(dz)[-3:], np.sort(df)[-3:])
+    cuts = src.branch_points(2 * np.pi * np.arange(rotor.n_blades) / rotor.n_blades, 3.0)
+    p = fitpk.s / rotor.reduced_velocity
+    d = singularity_distance(p.imag, wave_shares(fitpk.vectors, rotor.n_blades), cuts)
+    near = (np.abs(p.real) > CUT_ON_RATIO * d) | (d < STEP_RATIO * REL_STEP * np.maximum(p.imag, MIN_K))
+    z = _match(e, fitpk.s)
+    zeta = -fitpk.s.real / np.abs(fitpk.s)
+    light = (zeta < 0.02) & ~near
+    dz2 = np.abs(-z.real / np.abs(z) - zeta)[light]
+    df2 = (np.abs(z.imag - fitpk.s.imag) / fitpk.s.imag)[light]
     assert light.sum() >= 4 and dz2.max() <= 2e-4 and df2.max() <= 1e-3, (light.sum(), dz2.max(), df2.max())
+    assert np.sum((zeta < 0.02) & near) <= 2          # the resonant mode (measured: one)
 
 
 def test_m07_mistuned_statespace_against_g_method(m07):
@@ -459,21 +505,22 @@ def test_m07_mistuned_statespace_against_g_method(m07):
     the distance d to the acoustic resonances (square-root branch points of the subsonic
     cascade, closed form: SubsonicCascade.branch_points) of every wave holding ≥ 1 % of the
     mode (alternate mistuning mixes n and n + 12).  Near: |g| > 0.2·d, or d < 10 difference
-    steps (verification.compressible; measured 8 modes: waves 22, 6, 3/15 twice, 8/20 twice,
-    21/9 and the resonant wave 7 at d 0.0018).
+    steps (verification.compressible; 8 modes, among them the resonant wave 7 at d 0.0018).
 
-    The 40 clear modes: measured max |Δζ| 3.8e-4, |Δf|/f 2.7e-4, so issue 22's target (stated
-    for fan14: 2e-4, 1e-3) is met in f, missed in ζ on 9 modes (2.1e-4 … 3.8e-4, ζ 0.03 …
-    0.08).  The excess is the fit's, not the reference's: the g2 root's own
-    next term, estimated by the ratio of successive terms of the series (p-k → g → g2), is
-    ≤ 1e-4 and ≤ 0.3 of Δζ on those 9 (measured; bound 0.5: the reference's error cannot
-    explain them; the estimate reaches 2.5e-4 on modes where Δζ ≤ 1e-4, so it is no tighter
-    than that); g2 on the fit (FitSource) against g2 on the operator, i.e. the fit's 1 % error
-    through the same method, is up to 2.6e-4 on them (measured once, not repeated here: +7 s;
-    docs/compressible.md).  Bounds: clear Δζ ≤ 5e-4 (the measured 3.8e-4 with 30 % margin, a
-    regression bound, not the target) and Δf/f ≤ 1e-3 (issue 22's target); near modes only
-    against regression, 1e-2 (measured ≤ 5.5e-3 / 4.5e-3).  p-k is the worse reference: ss against p-k on the
-    clear modes 2.7e-3 in ζ (measured)."""
+    Measured on the fit of the refined grid (SubsonicCascade.grid_refinement, the cut-off floor
+    raising waves 3, 6, 7, 8, 22): the 40 clear modes max |Δζ| 4.4e-4, |Δf|/f 3.0e-4, so issue
+    22's target (stated for fan14: 2e-4, 1e-3) is met in f, missed in ζ on 10 modes (2.1e-4 …
+    4.4e-4, ζ 0.036 … 0.086; on the former uniform grid 4.1e-4 on 9); the 8 near modes
+    1.3e-3 / 1.6e-3 (uniform grid: 5.5e-3 / 3.8e-3).  The excess is the fit's, not the
+    reference's: the g2 root's own next term, estimated by the ratio of successive terms of the
+    series (p-k → g → g2), is below Δζ − 2e-4 on 8 of the 10 and ≤ 0.26 of Δζ on those
+    (measured; bound 0.5: the reference's error cannot explain them); on the other two it is
+    6.1e-5 and 1.3e-4, as large as their excess (4e-5, 9e-6), so they are not counted; g2 on the
+    fit (FitSource) against g2 on the operator, i.e. the fit's 1 % error through the same
+    method, was up to 2.6e-4 on the uniform grid's fit (measured once; docs/compressible.md).
+    Bounds: clear Δζ ≤ 5e-4 (a regression bound, not the target) and Δf/f ≤ 1e-3 (issue 22's
+    target); near modes only against regression, 3e-3.  p-k is the worse reference: ss
+    against p-k on the clear modes 3.2e-3 in ζ (measured)."""
     from cascade_sim.verification.compressible import statespace_against_g
 
     rotor, src, fit = m07
@@ -487,9 +534,10 @@ def test_m07_mistuned_statespace_against_g_method(m07):
     assert ok.sum() >= 40 and c["near"][np.argmin(c["zeta"])], (ok.sum(), c["zeta"].min())
     dz, df = c["dzeta"][ok], c["dfreq"][ok]
     assert dz.max() <= 5e-4 and df.max() <= 1e-3, (dz.max(), df.max())
-    over = dz > 2e-4
-    assert np.all(c["dzeta_next"][ok][over] <= 0.5 * dz[over]), (dz[over], c["dzeta_next"][ok][over])
-    assert np.all(c["dzeta"] <= 1e-2) and np.all(c["dfreq"] <= 1e-2)
+    nxt = c["dzeta_next"][ok]
+    over = dz - nxt > 2e-4              # over the target by more than the reference's own error
+    assert over.sum() >= 1 and np.all(nxt[over] <= 0.5 * dz[over]), (dz[over], nxt[over])
+    assert np.all(c["dzeta"] <= 3e-3) and np.all(c["dfreq"] <= 3e-3)
     assert c["dzeta_pk"][ok].max() >= 5 * dz.max()
 
 

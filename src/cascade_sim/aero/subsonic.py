@@ -195,6 +195,12 @@ class SubsonicCascade(AeroSource):
     """
 
     phase_independent = False
+    #: a complex-pole fit refines this operator's grid at its acoustic resonances
+    #: (``branch_points``) with points graded towards each, as the supersonic cascade's
+    #: (:func:`cascade_sim.fitrefine.refinement_offsets`): on the uniform grid (every 0.05)
+    #: compressor24_m07's fit met tol at its points and missed it between them by up to 17 % /
+    #: 22 % (motion / gust), every miss within one spacing of a resonance of its wave
+    grid_refinement = "geometric"
 
     def __init__(self, gap_chord: float, stagger_deg: float, mach: float, elastic_axis: float = 0.0,
                  gust_reference: str = "midchord", n_points: int | None = None,
