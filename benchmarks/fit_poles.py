@@ -7,7 +7,7 @@ at the model's velocity (``cascade_sim.flutter.pk``), in interleaved repeats on 
 (OPENBLAS_NUM_THREADS=1); the median of each, wall and process CPU time (on a shared, loaded
 machine the wall time includes waiting for a core; the CPU ratio is the steadier one).  The
 issue asks fan14 ≤ 5×, compressor24_m07 ≤ 10× "one p-k solve"; three readings of that are
-measured for fan14, in the same interleaved run:
+measured for both, in the same interleaved run:
 
 1. ``fit / p-k``: one p-k solve at the model's velocity, in process (the original reading);
 2. ``fit / sweep``: an in-process p-k sweep over the flutter sweep ``make demo`` runs
@@ -81,7 +81,7 @@ def main(repeats: int = 3) -> None:
         path = MODELS / f"{name}.toml"
         m = load_model(path)
         rotor = Rotor.from_model(m)
-        more = name == "fan14"                 # the sweep and command readings: fan14 (the target missed)
+        more = True                            # the sweep and command readings, both models
         if more:
             u = m.flow.velocity
             U = check_sweep(f"{0.1 * u:.6g}:{1.6 * u:.6g}:{0.05 * u:.6g}", m)

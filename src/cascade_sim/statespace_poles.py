@@ -22,11 +22,10 @@ number, ``# mach = ...``) goes straight to the complex-pole fit, without the rea
 An operator that asks for it (``grid_refinement``, :func:`cascade_sim.fitrefine.refinement_offsets`)
 has its grid refined at its acoustic branch points, every wave (every station of a strip
 source; :func:`cascade_sim.fitrefine.refine_grid`): a strip source with its offsets, the
-supersonic cascade (fan14_supersonic) with points graded geometrically towards each cut-on.
-A strip source is fitted term by term of the strip sum (:func:`_fit_station_terms`).  The
-subsonic cascade (compressor24_m07) keeps the uniform grid: refined, its fit met tol at 2.2×
-the cost, but its lightly damped state-space roots then left p-k of the same fit by 3.4e-3
-in ζ (against 2e-4 before; tests/test_rfa_poles.py), which was not investigated.
+supersonic and subsonic cascades (fan14_supersonic, compressor24_m07) with points graded
+geometrically towards each cut-on (on its uniform grid compressor24_m07's fit missed tol
+between its points by up to 22 %, next to the resonances; docs/compressible.md).
+A strip source is fitted term by term of the strip sum (:func:`_fit_station_terms`).
 
 The gust fit's default range is the motion fit's k_max (not the 4·k_max of the real
 families): a compressible gust coefficient referred to the leading edge turns through a
