@@ -63,8 +63,9 @@ _FITS: dict = {}
 
 
 def _cached_fit(scen, rotor, source, gk=None):
-    """simulate()'s fit, once per model name and gust range: the aerodynamics of a variant do
-    not depend on its structural damping or mistuning (tuned and mistuned fan14 share it)."""
+    """simulate()'s fit, once per model name and gust range, made for the first variant asked:
+    tuned and mistuned fan14 share it (the same aerodynamics; the cut-off floor reads the first
+    variant's blade modes)."""
     key = (scen.model.name, scen.model.flow.velocity, gk)
     if key not in _FITS:
         _FITS[key] = _ORIGINAL_FIT(scen, rotor, source, gk)
@@ -117,8 +118,9 @@ def test_fan14_wakes_match_the_frequency_domain_response(mistuning):
 def test_compressor24_m07_wakes_match_the_frequency_domain_response():
     # 2 DOF, subsonic operator (M 0.7), tuned, g = 0.1: EO 4 at its torsion resonance (peak of
     # cs.response 306 Hz) and EO 3 at 200 Hz, off the resonances (its peak 260 Hz).
-    # Measured (the order aimed at 0.9 tol, rfa.poles.AIM): 0.07 % and 0.64 % (worst of 24
-    # blades; 0.31 % and 0.99 % aimed at tol itself).
+    # Measured on the grid refined at the operator's resonances (77 lag states/blade, 1944
+    # states): 0.23 % and 0.71 % (worst of 24 blades; on the former uniform grid 0.07 % and
+    # 0.64 %, and 0.31 % and 0.99 % with the order aimed at tol itself).
     m = _variant("compressor24_m07.toml", 0.1)
     cases = [(4, 306.0), (3, 200.0)]
     amps, _ = _wake_run(m, cases, 0.1, 2e-5)
