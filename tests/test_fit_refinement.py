@@ -297,3 +297,16 @@ def test_a_wave_that_cannot_reach_the_aim_keeps_the_fewest_poles_meeting_tol():
     for bad in (1.5 * TOL, 0.0, -TOL):
         with pytest.raises(FitError, match="aim"):
             _refined_fit(aim=bad)
+
+
+def test_a_raised_pair_that_reaches_the_aim_is_not_listed_as_missing_it():
+    """The cut-off floor's path searches the tolerance's order first (for the next wave's
+    start) and keeps the floor's fit: ``missed_aim`` is the kept fit's, not that probe's.  An
+    aim of 0.1 tol with the cap at 17: wave 0 raised to 30 poles reaches it (measured 0.073 %
+    against 0.1 %), waves 1 and 2 at 17 do not (the review's reproduction, where wave 0 was
+    listed)."""
+    aim = 0.1 * TOL
+    fit, _ = _refined_fit(aim=aim, max_poles=17, min_poles=np.array([30, 1, 1, 1]))
+    assert fit.poles_per_wave[0] >= 30 and fit.wave_error[0] <= aim
+    assert np.all(fit.wave_error[[1, 2]] > aim)
+    assert fit.info["missed_aim"] == [1, 2]

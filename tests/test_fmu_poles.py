@@ -63,7 +63,8 @@ NT = 401             # 0.1 s
 #: another flow: the C core's own path.  tests/test_fmu_rotor.py's reason, its bound evaluated for
 #: this model: n_steps·ε·‖AΔ‖₁·cond(V) = 1604 · 2.2e-16 · 102 · 4.7e3 = 1.7e-7 (the rebuilt
 #: 756-state A at U 0.8×, ρ 0.9×; measured 1.15e-8 on the current fit, the order aimed at 0.9
-#: tol, against its 1e-8 for the smaller, better scaled rotor there); a wrong monomial gives > 1e-2
+#: tol, against its 1e-8 for the smaller, better scaled rotor there); 1e-7 is 1.7× under that
+#: worst-case bound and 9× over the measured value; a wrong monomial gives > 1e-2
 RTOL_CS = 1e-7
 RTOL_MODAL = 1e-10   # the shipped modal form against the march and the dense expm (module docstring)
 

@@ -128,6 +128,15 @@ def test_strip_fit_within_tolerance_of_the_operator_at_points_it_did_not_use(str
         per_wave = err.reshape(ks.size, rotor.n_blades, -1).max(axis=(0, 2))
         assert per_wave.max() <= 0.01, per_wave
         assert all(np.all(a.real < 0) for a in f.poles)
+        # the sum's aim (rp.AIM × tol) is judged on the sum's own error at its points, both
+        # waves of each pair (n, N − n), not on the terms' (each aimed at AIM × its share of tol:
+        # their errors add about in quadrature).  Measured: motion within it (0.77 % worst),
+        # the gust's pair 1/3 over it at 0.918 % (wave 3), within tol
+        N = rotor.n_blades
+        pair = np.maximum(f.wave_error, f.wave_error[(-np.arange(N)) % N])
+        assert f.info["aim"] == pytest.approx(rp.AIM * f.tol)
+        assert f.info["missed_aim"] == [n for n in range(N // 2 + 1) if pair[n] > f.info["aim"]]
+        assert f.info["missed_aim"] == ([1] if f.proper else [])
 
 
 def _modal_response(rotor, fit, ks):

@@ -429,7 +429,7 @@ def test_m07_fit_within_tolerance_of_operator_at_and_between_its_points(m07):
     """Issue 22 item 5 on compressor24_m07: per wave ≤ 1 % of each entry's largest |Q| against the
     subsonic operator re-evaluated, motion and gust, at every 4th of the fit's own motion points
     and at k it did not see (:func:`_m07_held_out`).  Measured on the grid refined at the
-    resonances (143 points, 90 midpoints, 70 k next to the resonances): 0.82 % / 0.88 % at the
+    resonances (139 of its 556 points, 90 midpoints, 66 k next to the resonances): 0.82 % / 0.88 % at the
     points, 0.79 % / 0.88 % at the midpoints, 0.59 % / 0.70 % next to the resonances (motion /
     gust; the gust's own points are those of its grid, so the motion points are held out for
     it).  On the former uniform grid (every 0.05; the same selection, 12 / 8 / 66 k) the fit met
@@ -513,9 +513,10 @@ def test_m07_mistuned_statespace_against_g_method(m07):
     4.4e-4, ζ 0.036 … 0.086; on the former uniform grid 4.1e-4 on 9); the 8 near modes
     1.3e-3 / 1.6e-3 (uniform grid: 5.5e-3 / 3.8e-3).  The excess is the fit's, not the
     reference's: the g2 root's own next term, estimated by the ratio of successive terms of the
-    series (p-k → g → g2), is below Δζ − 2e-4 on 8 of the 10 and ≤ 0.26 of Δζ on those
-    (measured; bound 0.5: the reference's error cannot explain them); on the other two it is
-    6.1e-5 and 1.3e-4, as large as their excess (4e-5, 9e-6), so they are not counted; g2 on the
+    series (p-k → g → g2), is ≤ 0.26 of Δζ on 9 of the 10 (measured; bound 0.5: the reference's
+    error cannot explain them); on the tenth (Δζ 2.1e-4) it is 1.3e-4, 0.64 of Δζ and larger
+    than its excess over the target (9e-6), which it may explain (bound: one such mode, its
+    excess within its next term); g2 on the
     fit (FitSource) against g2 on the operator, i.e. the fit's 1 % error through the same
     method, was up to 2.6e-4 on the uniform grid's fit (measured once; docs/compressible.md).
     Bounds: clear Δζ ≤ 5e-4 (a regression bound, not the target) and Δf/f ≤ 1e-3 (issue 22's
@@ -535,8 +536,10 @@ def test_m07_mistuned_statespace_against_g_method(m07):
     dz, df = c["dzeta"][ok], c["dfreq"][ok]
     assert dz.max() <= 5e-4 and df.max() <= 1e-3, (dz.max(), df.max())
     nxt = c["dzeta_next"][ok]
-    over = dz - nxt > 2e-4              # over the target by more than the reference's own error
-    assert over.sum() >= 1 and np.all(nxt[over] <= 0.5 * dz[over]), (dz[over], nxt[over])
+    over = dz > 2e-4
+    explained = nxt[over] <= 0.5 * dz[over]                  # the excess is the fit's
+    assert over.sum() >= 8 and (~explained).sum() <= 1, (dz[over], nxt[over])
+    assert np.all(dz[over][~explained] - 2e-4 <= nxt[over][~explained])
     assert np.all(c["dzeta"] <= 3e-3) and np.all(c["dfreq"] <= 3e-3)
     assert c["dzeta_pk"][ok].max() >= 5 * dz.max()
 

@@ -30,8 +30,9 @@ first, so every other wave's fit is bit for bit the one without the rule,
 :func:`cascade_sim.rfa.poles.fit_waves`).  On fan14 at its design point that is pair 5/9 (the
 torsion root p̂ −0.0078 + 0.4955j, wave 9's cut-on 0.5066, ratio 0.70, 9 table points within
 d); at k_R 0.3, 0.7, 1.2 the rule would pick waves 11, 7, 2, the verify case's cut-off modes.
-compressor24_m07 has five waves with roots on cut-ons, none resolved by its uniform grid
-(every 0.05): it is fitted as before.
+compressor24_m07 has five waves with roots on cut-ons (3, 6, 7, 8, 22): on its former uniform
+grid (every 0.05) none was resolved and nothing was raised; on its grid refined at the
+resonances (this round) all five are, and their pairs are raised (tests/test_cutoff_order.py).
 
 The rule needs the cut-ons: an operator's ``branch_points`` (supersonic cut-offs, subsonic
 acoustic resonances, a strip blade's stations), or a table that states its cascade
@@ -72,8 +73,9 @@ CUTOFF_POLES = 30
 #: fit-free reference, :func:`cascade_sim.verification.cutoff.branch_reference`, orders 3-7)
 #: has 8 coefficients per entry, which fewer points do not determine.  fan14's table has
 #: 8-9 points within d of the cut-on of its cut-off mode at each of k_R 0.3, 0.495, 0.7, 1.2
-#: (9 at the design point: d 0.011 from wave 9's); compressor24_m07's uniform operator grid
-#: (every 0.05) at most 4 within d of any of its five near-cut-on roots
+#: (9 at the design point: d 0.011 from wave 9's); compressor24_m07's former uniform operator
+#: grid (every 0.05) had at most 4 within d of any of its five near-cut-on roots (its refined
+#: grid has more than 8 at each)
 MIN_POINTS = 8
 
 def source_cut_ons(source: AeroSource, beta: NDArray, k_max: float) -> list[NDArray] | None:

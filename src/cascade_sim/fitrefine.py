@@ -12,7 +12,7 @@ a cut-on between two such points.  A source that asks for it (``grid_refinement`
 
 inside (0, k_max), each at least REFINE_MIN_GAP·h·(min d / REFINE_OFFSETS[0]) from every
 other point: a strip source d in :data:`REFINE_OFFSETS` (0.03, 0.12, 0.4); the supersonic
-cascade the geometric offsets d_j = 0.4·h/2^j, j = 0 … 7 (0.4 h down to h/320,
+and subsonic cascades the geometric offsets d_j = 0.4·h/2^j, j = 0 … 7 (0.4 h down to h/320,
 :func:`geometric_offsets`).  h is the default motion grid's spacing whatever the grid's own n,
 so the gust grid (``refine_step``) shares the motion grid's refinement points.
 
@@ -23,7 +23,8 @@ Numer. Anal. 57, 2019); with 0.03 … 0.4 h only, fan14_supersonic's fit missed 
 points (1.9 %), and on the closed form of tests/test_fit_refinement.py 6 halvings leave 1.5 %,
 8 meet 1 %.  Only the complex-pole family refines (the real-root families keep the uniform
 grid bit for bit: :func:`cascade_sim.fitdata.fit_grid` with ``beta``); the subsonic cascade
-does not ask (``docs/compressible.md``).  The innermost points lie where an operator may
+asks since compressor24_m07's fit missed 1 % between its uniform points by up to 22 %
+(``docs/compressible.md``).  The innermost points lie where an operator may
 refuse them; how they are asked is :mod:`cascade_sim.fitrefusals`.
 """
 
@@ -38,7 +39,7 @@ from .errors import FitError
 #: at k_c ± d·h (measured on fan_blade_beam's 3-station cut at M 0.42/0.56/0.75: see
 #: tests/test_poles_strip.py); a strip source's refinement (``grid_refinement = "strip"``)
 REFINE_OFFSETS = (0.03, 0.12, 0.4)
-#: a section operator's refinement (``grid_refinement = "geometric"``, the supersonic cascade):
+#: a section operator's refinement (``grid_refinement = "geometric"``, the supersonic and subsonic cascades):
 #: offsets halving from 0.4·h (:func:`geometric_offsets`), the points graded towards k_c as a
 #: rational approximation of √(k − k_c) needs them (module docstring)
 GEOMETRIC_TOP, GEOMETRIC_RATIO, GEOMETRIC_COUNT = 0.4, 0.5, 8

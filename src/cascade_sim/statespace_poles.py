@@ -266,14 +266,17 @@ def _sum_wave_fits(fits: list, tol: float) -> rfa_poles.WaveFit:
     poles = [np.concatenate([f.poles[n] for f in fits]) for n in range(N)]
     residues = [np.concatenate([f.residues[n] for f in fits]) for n in range(N)]
     info = dict(fits[0].info)
-    # each term aimed at AIM × its share of tol: the sum's aim is AIM × tol, missed where a term missed
+    # each term aimed at AIM × its share of tol; the sum's aim is AIM × tol, missed where the
+    # sum's own error is above it (the terms' errors add about in quadrature, not linearly)
     info["aim"] = rfa_poles.AIM * tol
-    info["missed_aim"] = sorted({n for f in fits for n in f.info.get("missed_aim", [])})
-    return rfa_poles.WaveFit(
+    out = rfa_poles.WaveFit(
         k=fits[0].k, data=np.sum([f.data for f in fits], axis=0), A0=np.sum([f.A0 for f in fits], axis=0),
         A1=np.sum([f.A1 for f in fits], axis=0), A2=np.sum([f.A2 for f in fits], axis=0), poles=poles,
         residues=residues, proper=fits[0].proper, tol=tol, reflected=int(sum(f.reflected for f in fits)),
         weights=fits[0].weights, info=info, check=fits[0].check, valid=fits[0].valid)
+    pair = np.maximum(out.wave_error, out.wave_error[(-np.arange(N)) % N])    # both waves of (n, N − n)
+    out.info["missed_aim"] = [n for n in range(N // 2 + 1) if pair[n] > info["aim"]]
+    return out
 
 
 #: between a table's points the fit may depart from the table's spline by this many tol

@@ -687,8 +687,9 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
         for part in ("motion", "gust"):
             missed = rep[part]["waves"].get("missed_aim") or []
             if missed:
-                say(f"{part} waves {', '.join(map(str, missed))}: the aim is not reached up to the cap; "
-                    "the fewest poles meeting tol are used (less margin between the fitted k)")
+                say(f"{part} wave pairs {', '.join(f'{n}/{(-n) % rotor.n_blades}' for n in missed)}: the aim "
+                    "is not reached (up to the cap, or by the sum of a strip blade's station terms); "
+                    "the fit meets tol with less margin between the fitted k")
         say(f"{'wave':>5s} {'beta':>8s} {'motion poles':>12s} {'error':>9s} {'at k':>7s} "
             f"{'gust poles':>10s} {'error':>9s} {'at k':>7s}")
         wm, wg = rep["motion"]["waves"], rep["gust"]["waves"]

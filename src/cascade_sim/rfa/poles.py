@@ -877,8 +877,8 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
     aim : float, optional
         The error the order search aims at (default :data:`AIM` × ``tol``; ``tol`` itself: no
         margin): the fewest poles meeting it, or, for a wave that cannot reach it up to the
-        cap, the fewest meeting ``tol``.  The waves that missed it are listed in
-        ``info["missed_aim"]``.
+        cap, the fewest meeting ``tol``.  The pairs whose kept fit misses it are listed in
+        ``info["missed_aim"]`` (by their fitted wave n of (n, N − n)).
 
     Returns
     -------
@@ -963,13 +963,18 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
 
         def search(lo, top, g):
             # the aim first; a wave that misses it up to the cap, the fewest poles meeting tol
+            # (neither meeting tol: the smaller error, for the FitError's message)
             got = search_to(lo, top, g, aim)
             if aim < tol and (got is None or got[0] > aim):
-                missed_aim.append(n)
                 again = search_to(lo, top, g, tol)
-                if again is not None and again[0] <= tol and (got is None or got[0] > tol
-                                                             or again[1].size < got[1].size):
-                    got = again
+                if again is not None:
+                    if got is None:
+                        got = again
+                    elif again[0] <= tol:
+                        if got[0] > tol or again[1].size < got[1].size:
+                            got = again
+                    elif got[0] > tol and again[0] < got[0]:
+                        got = again
             return got, top
 
         if raised:
@@ -981,6 +986,8 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
             got, top = search(lo_n, min(max(max_poles, lo_n), cap), None)
         else:
             got, top = search(lo_n, min(max_poles, cap), guess)
+        if got is not None and aim < tol and got[0] > aim:     # the fit kept, not a probe
+            missed_aim.append(n)
         if got is None or got[0] > tol:
             err = math.inf if got is None else got[0]
             beta = 360.0 * n / N
