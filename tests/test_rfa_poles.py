@@ -28,6 +28,7 @@ from cascade_sim.rotor import Rotor
 from cascade_sim import statespace_poles as ss_poles
 from cascade_sim.statespace_poles import FitSource, WaveRotorFit
 from cascade_sim.transforms import circulant
+from cascade_sim.verification.cases_supersonic import held_out_k, near_cut_k
 
 from conftest import MODELS
 
@@ -410,18 +411,20 @@ def _remembering(src):
 
 
 def _m07_held_out(rotor, src, fit):
-    """k the m07 fit did not see: every 6th midpoint of its motion grid, less those on a
-    resonance (the midpoint of the innermost refinement pair is k_c itself, where a mode is
-    exactly at cut-off and the linear theory is singular: the operator refuses k_c, or gives
-    the square-root corner's tip, which no finite rational model reaches), and k_c ± 5e-4,
-    1.5e-3, 5e-3 of every 3rd resonance of every wave."""
-    km = fit.motion_grid.k_source
+    """k the m07 fit did not see, chosen as verify's fan14_supersonic_operator case chooses
+    them (:func:`~cascade_sim.verification.cases_supersonic.held_out_k`,
+    :func:`~cascade_sim.verification.cases_supersonic.near_cut_k`): every 6th midpoint of its
+    motion grid, less those on a resonance (the midpoint of the innermost refinement pair is
+    k_c itself, where a mode is exactly at cut-off and the linear theory is singular: the
+    operator refuses k_c, or gives the square-root corner's tip, which no finite rational
+    model reaches), and k_c ± 5e-4, 1.5e-3, 3.5e-3 of every 3rd resonance (distances off the
+    refinement offsets, so that none is a fit point)."""
+    km, kg = fit.motion_grid.k_source, fit.gust_grid.k_source
     cuts = src.branch_points(2 * np.pi * np.arange(rotor.n_blades) / rotor.n_blades, float(km.max()))
     kc = np.unique(np.concatenate(cuts))
-    mid = (0.5 * (km[1:] + km[:-1]))[::6]
+    mid = held_out_k(km, [kg])[::6]
     mid = mid[np.min(np.abs(mid[:, None] - kc[None, :]), axis=1) > 1e-6]
-    near = (kc[::3, None] + np.array([-5e-3, -1.5e-3, -5e-4, 5e-4, 1.5e-3, 5e-3])[None, :]).ravel()
-    near = near[(near > 0) & (near < km.max())]
+    near = near_cut_k([kc[::3]], float(km.max()), [km, kg], distances=(5e-4, 1.5e-3, 3.5e-3))
     return mid, near
 
 
@@ -429,13 +432,13 @@ def test_m07_fit_within_tolerance_of_operator_at_and_between_its_points(m07):
     """Issue 22 item 5 on compressor24_m07: per wave ≤ 1 % of each entry's largest |Q| against the
     subsonic operator re-evaluated, motion and gust, at every 4th of the fit's own motion points
     and at k it did not see (:func:`_m07_held_out`).  Measured on the grid refined at the
-    resonances (139 of its 556 points, 90 midpoints, 66 k next to the resonances): 0.82 % / 0.88 % at the
-    points, 0.79 % / 0.88 % at the midpoints, 0.59 % / 0.70 % next to the resonances (motion /
-    gust; the gust's own points are those of its grid, so the motion points are held out for
-    it).  On the former uniform grid (every 0.05; the same selection, 12 / 8 / 66 k) the fit met
-    tol at its points and missed between them: 6.8 % / 2.5 % at the midpoints, 39 % / 39 % next to
-    the resonances (16.8 % / 22.3 % over every midpoint): what the refinement is for, and how
-    this test fails."""
+    resonances (139 of its 556 points, 89 midpoints, 66 k next to the resonances): 0.82 % / 0.88 %
+    at the points, 0.85 % / 0.87 % at the midpoints, 0.46 % / 0.69 % next to the resonances
+    (motion / gust; the gust's own points are those of its grid, so the motion points are held
+    out for it).  On the former uniform grid (every 0.05; the same selection, 12 / 8 / 66 k) the
+    fit met tol at its points and missed between them: 8.3 % / 6.6 % at the midpoints, 39 % / 39 %
+    next to the resonances (16.8 % / 22.3 % over every midpoint): what the refinement is for, and
+    how this test fails."""
     rotor, src, fit = m07
     assert isinstance(fit, WaveRotorFit)
     assert fit.motion.n_states == 2 * fit.motion.n_lags        # two input columns: 2 states per pole
@@ -470,9 +473,7 @@ def test_m07_mistuned_statespace_against_pk(m07):
     included (on the former uniform grid the fit, smooth there, put it at −0.01 and the others
     within 1.3e-3); the 5 clear light modes 1.5e-4 / 3.6e-4; the resonant one, near, 3.4e-3 (p-k's
     own error there, not checked).  Bounds: issue 22's 2e-4 / 1e-3."""
-    from cascade_sim.cutoff_order import CUT_ON_RATIO
-    from cascade_sim.stability.gmethod import MIN_K, REL_STEP
-    from cascade_sim.verification.compressible import STEP_RATIO, singularity_distance, wave_shares
+    from cascade_sim.verification.compressible import near_singularity
 
     rotor, src, fit = m07
     fs = FitSource(fit)
@@ -486,9 +487,7 @@ def test_m07_mistuned_statespace_against_pk(m07):
     df = np.abs(y.imag - ref.imag) / ref.imag
     assert dz.max() <= 2e-4 and df.max() <= 1e-3, (np.sort(dz)[-3:], np.sort(df)[-3:])
     cuts = src.branch_points(2 * np.pi * np.arange(rotor.n_blades) / rotor.n_blades, 3.0)
-    p = fitpk.s / rotor.reduced_velocity
-    d = singularity_distance(p.imag, wave_shares(fitpk.vectors, rotor.n_blades), cuts)
-    near = (np.abs(p.real) > CUT_ON_RATIO * d) | (d < STEP_RATIO * REL_STEP * np.maximum(p.imag, MIN_K))
+    _, near = near_singularity(fitpk.s / rotor.reduced_velocity, fitpk.vectors, rotor.n_blades, cuts)
     z = _match(e, fitpk.s)
     zeta = -fitpk.s.real / np.abs(fitpk.s)
     light = (zeta < 0.02) & ~near

@@ -249,8 +249,11 @@ RANGES.update({
 MIN_NOISE = 1e-9
 #: the most poles of the complex-pole fit's cut-off floor (``fit --cutoff-poles``, a scenario's
 #: ``[fit] cutoff_poles``; :data:`cascade_sim.cutoff_order.CUTOFF_POLES`): the per-wave floor
-#: limit of :func:`cascade_sim.rfa.poles.fit_waves` (``min_poles`` in [1, 64])
-MAX_CUTOFF_POLES = 64
+#: the most poles per wave a complex-pole fit takes (:func:`cascade_sim.rfa.poles.fit_waves`'
+#: ``max_poles`` and ``min_poles``)
+MAX_WAVE_POLES = 64
+#: the cut-off floor's pole count (``cutoff_poles``) is a ``min_poles``: the same ceiling
+MAX_CUTOFF_POLES = MAX_WAVE_POLES
 #: the most rotor speeds of a Campbell diagram (``--speeds``)
 MAX_SPEEDS = 100_000
 #: the most engine orders of one command, and the highest engine order (whole numbers

@@ -72,6 +72,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lapack as _lapack
 
 from ..errors import FitError
+from ..limits import MAX_WAVE_POLES
 from .aaa import aaa_pole_sequence
 from .fit import LagStateSpace
 
@@ -823,9 +824,9 @@ def _wave_floors(min_poles, N: int, what: str) -> NDArray[np.int64]:
     m = np.asarray(min_poles)
     if m.ndim == 0:
         m = np.full(N, m)
-    ok = m.shape == (N,) and np.issubdtype(m.dtype, np.integer) and np.all(m >= 1) and np.all(m <= 64)
+    ok = m.shape == (N,) and np.issubdtype(m.dtype, np.integer) and np.all(m >= 1) and np.all(m <= MAX_WAVE_POLES)
     if not ok:
-        raise FitError(f"the {what} fit's min_poles must be an integer in [1, 64] or {N} of them (one "
+        raise FitError(f"the {what} fit's min_poles must be an integer in [1, {MAX_WAVE_POLES}] or {N} of them (one "
                        f"per wave), got {min_poles!r}")
     return m.astype(int)
 
@@ -897,8 +898,8 @@ def fit_waves(k: ArrayLike, data: ArrayLike, *, A0: ArrayLike | None = None, pro
         raise FitError(f"tol must be a relative error in (0, 1), got {tol!r}")
     if aim is not None and not (0 < aim <= tol):
         raise FitError(f"the {what} fit's aim must be in (0, tol = {tol:.3g}], got {aim!r}")
-    if not (isinstance(max_poles, (int, np.integer)) and 1 <= max_poles <= 64):
-        raise FitError(f"max_poles must be an integer in [1, 64], got {max_poles!r}")
+    if not (isinstance(max_poles, (int, np.integer)) and 1 <= max_poles <= MAX_WAVE_POLES):
+        raise FitError(f"max_poles must be an integer in [1, {MAX_WAVE_POLES}], got {max_poles!r}")
     if weights is not None and not callable(weights):
         weights = np.asarray(weights, float)
         if weights.shape != k.shape or np.any(~np.isfinite(weights)) or np.any(weights <= 0):

@@ -255,8 +255,7 @@ def fan14_supersonic_operator(ctx) -> Outcome:
     # held-out k: the midpoints of the motion grid and points at fixed distances from every cut-on
     cuts = cut_on_k(N, a.gap_chord, a.stagger, a.options["mach"], k_max=float(k_all.max()) + 0.5)
     km, kg = rf.motion_grid.k_source, rf.gust_grid.k_source
-    base = np.setdiff1d(km, np.asarray(rf.motion_grid.refinement, float))
-    h = float(np.median(np.diff(base[base >= 0.05])))           # the uniform grid's spacing
+    h = float(rf.motion_grid.refine_step)      # the uniform grid's spacing (the refinement's h)
     k_mid = held_out_k(km, [kg])
     k_mid = k_mid[k_mid <= rf.k_max]
     k_near = near_cut_k([c[c <= rf.k_max] for c in cuts], rf.k_max, [km, kg, k_mid])

@@ -108,6 +108,39 @@ def singularity_distance(k: NDArray, shares: NDArray, cut_ons: list[NDArray],
     return np.min(np.where(shares >= share, gap, np.inf), axis=1)
 
 
+def near_singularity(p: NDArray, vectors: NDArray, n_blades: int, cut_ons: list[NDArray] | None,
+                     ratio: float = CUT_ON_RATIO) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Each mode's distance d to the nearest singularity of its waves and whether it is near
+    one: |Re p| > ratio·d (a first-order step from p = jk, p-k's or the g-method's series, does
+    not reach across the branch point) or d < STEP_RATIO·h (h = REL_STEP·k, the g-method's
+    difference step).
+
+    Parameters
+    ----------
+    p : ndarray (n_modes,)
+        The roots in reduced frequency p = s/V (Im p = k).
+    vectors : ndarray (n_dof·N, n_modes)
+        Their blade-coordinate eigenvectors (:func:`wave_shares`).
+    n_blades : int
+    cut_ons : list of ndarray or None
+        Per wave, the singularities on the axis; None: none (d = inf, no mode near).
+    ratio : float
+
+    Returns
+    -------
+    distance : ndarray (n_modes,)
+    near : ndarray of bool (n_modes,)
+    """
+    from ..stability.gmethod import MIN_K, REL_STEP
+
+    if cut_ons is None:
+        d = np.full(np.size(p), np.inf)
+    else:
+        d = singularity_distance(p.imag, wave_shares(vectors, n_blades), cut_ons)
+    step = REL_STEP * np.maximum(p.imag, MIN_K)
+    return d, (np.abs(p.real) > ratio * d) | (d < STEP_RATIO * step)
+
+
 def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | None,
                          ratio: float = CUT_ON_RATIO, next_term: bool = False) -> list[dict]:
     """The state space's modes against the second-order g-method (and p-k) at several k_R.
@@ -143,7 +176,6 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
     from scipy.optimize import linear_sum_assignment
 
     from ..statespace import rotor_statespace
-    from ..stability.gmethod import REL_STEP, MIN_K
     from ..stability.statespace_eigen import statespace_eigen
     from ..stability import flutter as fl
 
@@ -162,12 +194,10 @@ def statespace_against_g(rotor, source, fit, k_refs, cut_ons: list[NDArray] | No
         e = statespace_eigen(rotor_statespace(r, fit), r, source).s
         s_ref, s_ss, s_pk = ref.s, paired(e, ref.s), paired(pk.s, ref.s)
         z = zeta(s_ref)
-        shares = wave_shares(ref.vectors, r.n_blades)
         p = s_ref / r.reduced_velocity
-        d = (singularity_distance(p.imag, shares, cut_ons) if cut_ons is not None else np.full(z.size, np.inf))
-        step = REL_STEP * np.maximum(p.imag, MIN_K)
-        row = {"k_ref": float(kr), "s": s_ref, "s_ss": s_ss, "wave": np.argmax(shares, axis=1), "zeta": z, "g": p.real, "distance": d,
-               "near": (np.abs(p.real) > ratio * d) | (d < STEP_RATIO * step),
+        d, near = near_singularity(p, ref.vectors, r.n_blades, cut_ons, ratio)
+        row = {"k_ref": float(kr), "s": s_ref, "s_ss": s_ss, "wave": dominant_wave(ref.vectors, r.n_blades),
+               "zeta": z, "g": p.real, "distance": d, "near": near,
                "dzeta": np.abs(zeta(s_ss) - z),
                "dfreq": np.abs(s_ss.imag / s_ref.imag - 1.0),
                "dzeta_pk": np.abs(zeta(s_ss) - zeta(s_pk)),
