@@ -64,13 +64,15 @@ def fan14_fits(tmp_path_factory):
         mp.setattr(statespace_poles, "fit_rotor_poles", counting)
         on = cs.fit(FAN14, cutoff_poles=CUTOFF_POLES)
         after_on = (list(calls), len(list((d / "fits").glob("*.npz"))))
+        cs.fit(FAN14)                      # unset: the default, the same entry as cutoff_poles=30
+        after_default = (list(calls), len(list((d / "fits").glob("*.npz"))))
         js = d / "off.json"
         rc = main(["fit", FAN14, "--cutoff-poles", "1", "--json", str(js), "--quiet"])
         after_cli = (list(calls), len(list((d / "fits").glob("*.npz"))))
         off = cs.fit(FAN14, cutoff_poles=1)
         after_api = (list(calls), len(list((d / "fits").glob("*.npz"))))
     return {"on": on, "off": off, "rc": rc, "json": json.loads(js.read_text()),
-            "counts": (after_on, after_cli, after_api), "cache": d / "fits"}
+            "counts": (after_on, after_cli, after_api), "cache": d / "fits", "default": after_default}
 
 
 def test_the_floor_off_is_the_tolerance_fit_on_the_cut_off_pair_only(fan14_fits):
@@ -106,6 +108,7 @@ def test_the_flag_reaches_the_fit_and_its_report(fan14_fits):
 def test_the_cache_tells_the_values_apart(fan14_fits):
     (c1, n1), (c2, n2), (c3, n3) = fan14_fits["counts"]
     assert c1 == [CUTOFF_POLES] and n1 == 1          # the floor's fit made and stored
+    assert fan14_fits["default"] == (c1, n1)         # the default asked unset: that entry, no new fit
     assert c2 == [CUTOFF_POLES, 1] and n2 == 2       # another value: a new fit, not the stored one
     assert c3 == c2 and n3 == 2                      # the same value again: the stored fit
 

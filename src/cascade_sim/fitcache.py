@@ -42,6 +42,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib
+import inspect
 import json
 import os
 import pickle
@@ -256,17 +257,43 @@ def _store(path: Path, value) -> bool:
     return True
 
 
-def cached(fit: Callable) -> Callable:
+_SCALARS = (bool, int, float, str)
+
+
+def _without_defaults(kwargs: dict, defaults: dict, none_default: frozenset = frozenset()) -> dict:
+    """``kwargs`` less the keywords given at their default (a scalar of its type equal to it,
+    or None for the names in ``none_default``, where None means the default): the same fit
+    whatever the caller spelled out."""
+    out = {}
+    for name, v in kwargs.items():
+        if name in defaults:
+            d = defaults[name]
+            if (v is None and name in none_default) or (isinstance(v, _SCALARS) and type(v) is type(d) and v == d):
+                continue
+        out[name] = v
+    return out
+
+
+def cached(fit: Callable | None = None, *, defaults: dict | None = None) -> Callable:
     """Wrap ``fit(rotor, source, *args, **kwargs)`` with the content-hash cache (module docstring).
 
     The wrapper takes one more keyword, ``cache`` (default True); the fit's result and the
     warnings it raised are stored, and on a hit the warnings are raised again and the stored
-    result is returned.
+    result is returned.  A keyword given at its default (``fit``'s signature's scalar
+    defaults, and ``defaults`` for options it passes on in ``**kwargs``; None there means the
+    default) does not enter the key: ``cutoff_poles=30`` is the unset fit's entry.  Used as
+    ``@cached`` or ``@cached(defaults={...})``.
     """
+    if fit is None:
+        return functools.partial(cached, defaults=defaults)
+    known = {n: p.default for n, p in inspect.signature(fit).parameters.items()
+             if isinstance(p.default, _SCALARS)}
+    known.update(defaults or {})
+    none_default = frozenset(defaults or ())
 
     @functools.wraps(fit)
     def wrapper(rotor, source, *args, cache: bool = True, **kwargs):
-        key = cache_key(rotor, source, args, kwargs) if (cache and enabled()) else None
+        key = cache_key(rotor, source, args, _without_defaults(kwargs, known, none_default)) if (cache and enabled()) else None
         if key is None:
             return fit(rotor, source, *args, **kwargs)
         limit = cachelimit.max_bytes()  # a bad limit is refused before the fit, not after it

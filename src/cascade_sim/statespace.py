@@ -68,6 +68,8 @@ from .transforms import block_diag_stack
 from .rotorfit import (  # noqa: F401 (re-exported: the fit's public names, as before the split)
     RotorFit, default_k_grid, default_k_max, fit_rotor_real, rotor_aero_data, steady_zero_columns)
 from .statespace_poles import fit_rotor_auto
+from .cutoff_order import CUTOFF_POLES
+from .rfa.poles import DEFAULT_TOL
 
 
 class _DofNames(dict):
@@ -82,7 +84,9 @@ class _DofNames(dict):
 DOF_NAME = _DofNames(SECTION_SYMBOL)
 
 
-@fitcache.cached  # a content-hash cache of every fit family (cascade_sim.fitcache; cache=False: off)
+# a content-hash cache of every fit family (cascade_sim.fitcache; cache=False: off); the
+# complex-pole options at their defaults are the unset fit's entry
+@fitcache.cached(defaults={"cutoff_poles": CUTOFF_POLES, "tol": DEFAULT_TOL})
 def fit_rotor_aero(rotor: Rotor, source: AeroSource, method: str = "auto", lags: int = 4,
                    k: NDArray | None = None, k_max: float | None = None, gust_k_max: float | None = None,
                    gust_lags: int | None = None, exact_k0: bool = True, steady: str = "auto",

@@ -639,7 +639,7 @@ def fit(model, method: str = "auto", lags: int = 4, k_max: float | None = None, 
     cutoff_poles = limits.check_number(cutoff_poles, "--cutoff-poles", 1, limits.MAX_CUTOFF_POLES,
                                        "(poles of a wave pair on an acoustic cut-on; 1: the floor off)",
                                        integer=True, none=True)
-    floor = {} if cutoff_poles is None else {"cutoff_poles": cutoff_poles}   # unset: the default's cache key
+    floor = {} if cutoff_poles is None else {"cutoff_poles": cutoff_poles}   # the default's entry either way (fitcache)
     rotor = Rotor.from_model(model)
     source = make_source(model) if source is None else source
     rf = fit_rotor_aero(rotor, source, method=method, lags=lags, k_max=k_max, steady=steady, noise=noise,

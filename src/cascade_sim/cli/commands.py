@@ -229,12 +229,14 @@ def _whole_number(text: str) -> int:
 
 
 def _pole_count(text: str) -> int:
-    """argparse type of ``--cutoff-poles``: an integer (its range, 1-64, is checked by the command,
+    """argparse type of ``--cutoff-poles``: an integer (its range, 1 to limits.MAX_CUTOFF_POLES, is checked by the command,
     as :func:`cascade_sim.api.core.fit` checks it from the API)."""
+    from .. import limits
+
     try:
         return int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer in [1, 64] (poles of a wave pair on an acoustic "
+        raise argparse.ArgumentTypeError(f"expected an integer in [1, {limits.MAX_CUTOFF_POLES}] (poles of a wave pair on an acoustic "
                                          f"cut-on; 1: the floor off), got {text!r}") from None
 
 
